@@ -131,7 +131,8 @@ impl CapacityInputs {
 }
 
 /// Results of one step. An LP that is infeasible (or fails) gives 0 and clears
-/// `capacity_feasible`.
+/// `capacity_feasible`; one not asked for (a zero hip axis, ratio or foot direction) gives 0
+/// and leaves it alone.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct CapacityOutputs {
     /// Largest generalized force of each leg coordinate in the positive and negative sense
@@ -237,6 +238,9 @@ pub struct CapacityWorkspace {
     g: Vec<f64>,
     bases: Vec<Basis>,
     simplex: DualSimplex,
+    record: Option<Slot>,
+    recorded: Vec<f64>,
+    recorded_ok: bool,
     a: Vec<f64>,
     b: [f64; MAX_ROWS],
     c: Vec<f64>,
@@ -249,6 +253,38 @@ pub struct CapacityWorkspace {
 fn widen(lo: f64, hi: f64) -> (f64, f64) {
     let w = 1e-3 * (hi - lo).abs().max(lo.abs()).max(hi.abs()) + 1e-6;
     (lo - w, hi + w)
+}
+
+impl CapacityWorkspace {
+    /// The warm-start bases of every LP slot: part of what decides the next step's results
+    /// to the last bit, so an FMU state saves them ([`CapacityWorkspace::set_bases`]).
+    pub fn bases(&self) -> &[Basis] {
+        &self.bases
+    }
+
+    /// Restores bases from [`CapacityWorkspace::bases`] of a workspace of the same model.
+    pub fn set_bases(&mut self, bases: &[Basis]) {
+        for (to, from) in self.bases.iter_mut().zip(bases) {
+            to.copy_from(from);
+        }
+    }
+
+    /// Asks the next [`Capacity::compute`] to keep the muscle forces of one LP's solution
+    /// (e.g. the maximal-torque LP of the joint a subject exerts, to drive fatigue).
+    pub fn record(&mut self, slot: Option<Slot>) {
+        self.record = slot;
+    }
+
+    /// The muscle forces (N) of the recorded LP's optimum at the last step, or `None` when
+    /// nothing was recorded or that LP had no optimum.
+    pub fn recorded(&self) -> Option<&[f64]> {
+        self.recorded_ok.then_some(&self.recorded[..])
+    }
+
+    /// Forgets every warm start (the next step starts cold).
+    pub fn reset_bases(&mut self) {
+        self.bases.iter_mut().for_each(Basis::invalidate);
+    }
 }
 
 impl Capacity {
@@ -294,6 +330,9 @@ impl Capacity {
             g: vec![0.0; nl * nm],
             bases: vec![Basis::new(nv); Slot::count(nl)],
             simplex: DualSimplex::new(nv),
+            record: None,
+            recorded: vec![0.0; nm],
+            recorded_ok: false,
             a: vec![0.0; MAX_ROWS * nv],
             b: [0.0; MAX_ROWS],
             c: vec![0.0; nv],
@@ -370,6 +409,24 @@ impl Capacity {
             }
             cws.out.tau_max[c] = hi;
             cws.out.tau_min[c] = lo;
+        }
+        cws.recorded_ok = false;
+        if let Some(Slot::TauMax(c) | Slot::TauMin(c)) = cws
+            .record
+            .filter(|_| settings.mode == CapacityMode::OthersFree)
+        {
+            let sign = if matches!(cws.record, Some(Slot::TauMax(_))) {
+                1.0
+            } else {
+                -1.0
+            };
+            if c < nl {
+                for i in 0..nm {
+                    let up = sign * r[i * nl + c] * (cws.f_max[i] - cws.f_min[i]) > 0.0;
+                    cws.recorded[i] = if up { cws.f_max[i] } else { cws.f_min[i] };
+                }
+                cws.recorded_ok = true;
+            }
         }
         // Implied ranges of mode 0, kept for the LP variable boxes below.
         let mut tmax0 = [0.0; MAX_LEG];
@@ -453,6 +510,10 @@ impl Capacity {
             st.warm_started += info.warm_started as u32;
             match info.status {
                 LpStatus::Optimal => {
+                    if cws.record == Some(slot) {
+                        cws.recorded.copy_from_slice(&cws.simplex.x[..nm]);
+                        cws.recorded_ok = true;
+                    }
                     st.lp_solved += 1;
                     Some(info.objective)
                 }
@@ -566,14 +627,21 @@ impl Capacity {
         };
 
         // LP with one scalar column: R_rows f − s g_rows = b_rows, maximise s within `bx`.
+        // Not `requested` (a zero axis, ratio or direction): 0, left `Unsolved`, and the step
+        // stays feasible; requested with no box: infeasible.
+        #[allow(clippy::too_many_arguments)]
         let scalar_lp = |cws: &mut CapacityWorkspace,
                          st: &mut CapacityStatus,
                          slot: Slot,
+                         requested: bool,
                          rows: &[usize],
                          g: &[f64; MAX_LEG],
                          b: &[f64; MAX_LEG],
                          bx: Option<(f64, f64)>|
          -> f64 {
+            if !requested {
+                return 0.0;
+            }
             let Some((lo, hi)) = bx else {
                 skip(cws, st, slot);
                 return 0.0;
@@ -623,7 +691,9 @@ impl Capacity {
             } else {
                 None
             };
-            cws.out.hip_axis_max_torque = scalar_lp(cws, &mut st, Slot::HipAxis, rows, &g, &b, bx);
+            let requested = nh > 0;
+            cws.out.hip_axis_max_torque =
+                scalar_lp(cws, &mut st, Slot::HipAxis, requested, rows, &g, &b, bx);
         }
 
         // Generalized forces N n over all coordinates (eq. 24-27).
@@ -650,6 +720,7 @@ impl Capacity {
                 cws,
                 &mut st,
                 Slot::TorqueRatio,
+                ok,
                 &all[..nl],
                 &g,
                 &[0.0; MAX_LEG],
@@ -683,7 +754,17 @@ impl Capacity {
             } else {
                 None
             };
-            cws.out.qdd_ratio_max = scalar_lp(cws, &mut st, Slot::QddRatio, &all[..nl], &g, &b, bx);
+            let requested = inputs.acceleration_ratio.len() == nl && nn > 0.0 && nn.is_finite();
+            cws.out.qdd_ratio_max = scalar_lp(
+                cws,
+                &mut st,
+                Slot::QddRatio,
+                requested,
+                &all[..nl],
+                &g,
+                &b,
+                bx,
+            );
         }
 
         // Foot: point p on the foot, direction d in ground.
@@ -705,8 +786,8 @@ impl Capacity {
             }
             let cap = settings.foot_force_cap.abs();
             let bx = (d_ok && cap.is_finite()).then_some((-cap, cap));
-            let v = scalar_lp(cws, &mut st, Slot::FootForce, &all[..nl], &g, &b, bx);
-            if v.abs() >= cap * (1.0 - 1e-9) {
+            let v = scalar_lp(cws, &mut st, Slot::FootForce, d_ok, &all[..nl], &g, &b, bx);
+            if d_ok && v.abs() >= cap * (1.0 - 1e-9) {
                 cws.out.foot_singular = true;
             }
             cws.out.foot_max_force = v;
@@ -716,7 +797,9 @@ impl Capacity {
         {
             let slot = Slot::FootAcceleration;
             let cap = settings.foot_acceleration_cap.abs();
-            if !(mass_ok && d_ok && cap.is_finite()) {
+            if !d_ok {
+                cws.out.foot_max_acceleration = 0.0;
+            } else if !(mass_ok && cap.is_finite()) {
                 skip(cws, &mut st, slot);
                 cws.out.foot_max_acceleration = 0.0;
             } else {

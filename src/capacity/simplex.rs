@@ -81,7 +81,7 @@ pub struct LpInfo {
 
 /// A basis to warm start from: basic variable per row and the bound each nonbasic variable
 /// sits at. One per LP "slot" (each LP a step solves keeps its own).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Basis {
     m: usize,
     n: usize,
@@ -102,8 +102,63 @@ impl Basis {
         }
     }
 
+    /// `*self = other.clone()` without allocating (same capacity).
+    pub fn copy_from(&mut self, other: &Basis) {
+        self.m = other.m;
+        self.n = other.n;
+        self.basic = other.basic;
+        self.valid = other.valid;
+        if self.at_upper.len() == other.at_upper.len() {
+            self.at_upper.copy_from_slice(&other.at_upper);
+        } else {
+            self.at_upper.clone_from(&other.at_upper);
+        }
+    }
+
     pub fn invalidate(&mut self) {
         self.valid = false;
+    }
+
+    /// Appends the basis as bytes (for FMU states): the warm start decides the pivots, so a
+    /// restored run repeats the saved one bit for bit only with the same bases.
+    pub fn encode(&self, out: &mut Vec<u8>) {
+        out.push(self.valid as u8);
+        out.extend_from_slice(&(self.m as u32).to_le_bytes());
+        out.extend_from_slice(&(self.n as u32).to_le_bytes());
+        for b in self.basic {
+            out.extend_from_slice(&(b as u32).to_le_bytes());
+        }
+        out.extend(self.at_upper.iter().map(|&u| u as u8));
+    }
+
+    /// Reads what [`Basis::encode`] wrote for a basis of the same capacity, advancing
+    /// `bytes`; refuses indices out of range. `self` is unchanged on error.
+    pub fn decode(&mut self, bytes: &mut &[u8]) -> Result<(), &'static str> {
+        let nt = self.at_upper.len();
+        let need = 1 + 4 * (2 + MAX_ROWS) + nt;
+        if bytes.len() < need {
+            return Err("simplex basis: truncated");
+        }
+        let u32_at = |k: usize| u32::from_le_bytes(bytes[k..k + 4].try_into().expect("4")) as usize;
+        let valid = bytes[0] != 0;
+        let (m, n) = (u32_at(1), u32_at(5));
+        let mut basic = [0usize; MAX_ROWS];
+        for (k, b) in basic.iter_mut().enumerate() {
+            *b = u32_at(9 + 4 * k);
+        }
+        let flags = &bytes[9 + 4 * MAX_ROWS..need];
+        if valid && (m > MAX_ROWS || n + m > nt || basic[..m].iter().any(|&b| b >= n + m)) {
+            return Err("simplex basis: index out of range");
+        }
+        self.valid = valid;
+        self.m = m;
+        self.n = n;
+        self.basic = basic;
+        for (u, &f) in self.at_upper.iter_mut().zip(flags) {
+            *u = f != 0;
+        }
+        *bytes = &bytes[need..];
+        Ok(())
     }
 }
 

@@ -108,6 +108,10 @@ pub struct StaticOptimization {
     /// Affine force model per muscle: F = f0 + a s.
     f0: Vec<f64>,
     s: Vec<f64>,
+    /// Per-muscle scale of the active (contractile) force only, 0..1: what fatigue leaves
+    /// (Komura eq. 45). Passive and tendon forces keep `strength`. Default 1; the caller sets
+    /// it before [`StaticOptimization::solve`].
+    pub active_scale: Vec<f64>,
     /// Results.
     pub force: Vec<f64>,
     pub activation: Vec<f64>,
@@ -150,6 +154,7 @@ impl StaticOptimization {
             scale: vec![0.0; n],
             f0: vec![0.0; nm],
             s: vec![0.0; nm],
+            active_scale: vec![1.0; nm],
             force: vec![0.0; nm],
             activation: vec![0.0; nm],
             fiber_length: vec![0.0; nm],
@@ -179,10 +184,11 @@ impl StaticOptimization {
     ) {
         for (i, th) in self.muscles.iter().enumerate() {
             let (lmt, vmt, k) = (ws.length[i], ws.speed[i], strength[i]);
+            let ka = self.active_scale[i];
             let amin = th.minimum_activation;
             match settings.tendon {
                 TendonMode::Rigid => {
-                    let fa = k * th.rigid_max_active_force(lmt, vmt);
+                    let fa = k * ka * th.rigid_max_active_force(lmt, vmt);
                     (self.f0[i], self.s[i]) = (0.0, fa);
                     (self.fmin[i], self.fmax[i]) = (amin * fa, fa);
                 }
@@ -194,8 +200,11 @@ impl StaticOptimization {
                         },
                         _ => FiberVelocity::Zero,
                     };
-                    let lo = th.equilibrium(amin, lmt, vel, k).tendon_force;
-                    let hi = th.equilibrium(1.0, lmt, vel, k).tendon_force.max(lo);
+                    let lo = th.equilibrium_scaled(amin, lmt, vel, k, ka).tendon_force;
+                    let hi = th
+                        .equilibrium_scaled(1.0, lmt, vel, k, ka)
+                        .tendon_force
+                        .max(lo);
                     let s = (hi - lo) / (1.0 - amin);
                     (self.f0[i], self.s[i]) = (lo - amin * s, s);
                     (self.fmin[i], self.fmax[i]) = (lo, hi);

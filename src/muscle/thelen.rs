@@ -201,6 +201,19 @@ impl Thelen {
         }
     }
 
+    /// Passive fiber force along the tendon (N) with a rigid tendon at muscle-tendon length
+    /// `lmt` (0 where the fiber would be shorter than the model allows).
+    pub fn rigid_passive_force(&self, lmt: f64) -> f64 {
+        let f = self.rigid_fiber(lmt, 0.0);
+        if f.valid {
+            self.max_isometric_force
+                * self.passive.force(f.length / self.optimal_fiber_length)
+                * f.cos_pennation
+        } else {
+            0.0
+        }
+    }
+
     /// Rigid-tendon bounds: activation times the full-activation active force, at
     /// `minimum_activation` and 1, scaled by `strength`.
     pub fn rigid_bounds(&self, lmt: f64, vmt: f64, strength: f64) -> ForceBounds {
@@ -213,10 +226,11 @@ impl Thelen {
 
     // ------------------------------------------------------------- compliant tendon
 
-    /// `g = (a f_AL f_V + f_PE) cos(alpha) - f_SE` (units of F_iso) at fiber length `lce`
-    /// and `dg/dlce`. Velocity-dependent through `vel`.
+    /// `g = (k a f_AL f_V(a) + f_PE) cos(alpha) - f_SE` (units of F_iso) at fiber length
+    /// `lce` and `dg/dlce`, `k` the active-force scale (fatigue). Velocity-dependent through
+    /// `vel`.
     #[inline]
-    fn residual(&self, a: f64, lmt: f64, lce: f64, vel: FiberVelocity) -> Residual {
+    fn residual(&self, a: f64, k: f64, lmt: f64, lce: f64, vel: FiberVelocity) -> Residual {
         let ofl = self.optimal_fiber_length;
         let tsl = self.tendon_slack_length;
         let lce_n = lce / ofl;
@@ -244,13 +258,14 @@ impl Thelen {
         let (fse, dfse) = self.tendon.force_and_deriv(tl_n);
         // d tl / d lce = -(cos + lce dcos) = -1/cos on the unclamped branch.
         let dfse = dfse * -(cos + lce * dcos) / tsl;
-        let fm = a * fal * fv + fpe;
-        let dfm = a * (dfal * fv + fal * dfv) + dfpe;
+        let ak = a * k;
+        let fm = ak * fal * fv + fpe;
+        let dfm = ak * (dfal * fv + fal * dfv) + dfpe;
         Residual {
             g: fm * cos - fse,
             dg: dfm * cos + fm * dcos - dfse,
             fse,
-            active: a * fal * fv,
+            active: ak * fal * fv,
             passive: fpe,
             v,
         }
@@ -287,6 +302,25 @@ impl Thelen {
     /// Newton's method from OpenSim's initial guess (tendon at 1.01 slack length) falls back to
     /// bisection whenever it leaves the bracket. Always finite.
     pub fn equilibrium(&self, a: f64, lmt: f64, vel: FiberVelocity, strength: f64) -> Equilibrium {
+        self.equilibrium_scaled(a, lmt, vel, strength, 1.0)
+    }
+
+    /// [`Thelen::equilibrium`] with the active force scaled by `active_scale` (0..1: what
+    /// fatigue leaves of the contractile force, Komura eq. 45; passive and tendon unchanged):
+    /// the activation, after clamping, is multiplied by it.
+    pub fn equilibrium_scaled(
+        &self,
+        a: f64,
+        lmt: f64,
+        vel: FiberVelocity,
+        strength: f64,
+        active_scale: f64,
+    ) -> Equilibrium {
+        let k = if active_scale.is_nan() {
+            1.0
+        } else {
+            active_scale.clamp(0.0, 1.0)
+        };
         let a = self.clamp_activation(a);
         let pm = &self.pennation;
         let tsl = self.tendon_slack_length;
@@ -304,7 +338,7 @@ impl Thelen {
         if !lmt.is_finite() {
             let mut e = self.equilibrium_result(
                 lo,
-                &self.residual(a, 0.0, lo, vel),
+                &self.residual(a, k, 0.0, lo, vel),
                 EquilibriumStatus::InvalidInput,
                 0,
                 strength,
@@ -314,7 +348,7 @@ impl Thelen {
             e.passive_fiber_force = 0.0;
             return e;
         }
-        let r_lo = self.residual(a, lmt, lo, vel);
+        let r_lo = self.residual(a, k, lmt, lo, vel);
         if r_lo.g >= 0.0 {
             return self.equilibrium_result(
                 lo,
@@ -332,7 +366,7 @@ impl Thelen {
         if !(lce > lo && lce < hi) {
             lce = 0.5 * (lo + hi);
         }
-        let mut r = self.residual(a, lmt, lce, vel);
+        let mut r = self.residual(a, k, lmt, lce, vel);
         for it in 1..=MAX_ITER {
             if r.g.abs() <= tol {
                 return self.equilibrium_result(
@@ -363,7 +397,7 @@ impl Thelen {
             } else {
                 0.5 * (lo + hi)
             };
-            r = self.residual(a, lmt, lce, vel);
+            r = self.residual(a, k, lmt, lce, vel);
         }
         self.equilibrium_result(
             lce,

@@ -31,7 +31,12 @@ fn main() {
     ] {
         println!("cargo:rerun-if-env-changed={v}");
     }
-    for f in ["build.rs", "src/fmu/interface.rs", "src/fmi/exports.rs"] {
+    for f in [
+        "build.rs",
+        "src/fmu/interface.rs",
+        "src/fatigue/groups.rs",
+        "src/fmi/exports.rs",
+    ] {
         println!("cargo:rerun-if-changed={f}");
     }
 

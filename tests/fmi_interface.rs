@@ -92,11 +92,41 @@ fn interface_names_follow_the_model() {
     ] {
         assert!(has(n), "{n}");
     }
+    for c in model.leg_coordinates() {
+        for o in ["tau_max", "tau_min", "qdd_max", "qdd_min"] {
+            assert!(has(&format!("{o}.{}", c.name)), "{o}.{}", c.name);
+        }
+        for i in ["task.torque_ratio", "task.qdd_ratio", "task.exertion"] {
+            assert!(has(&format!("{i}.{}", c.name)), "{i}.{}", c.name);
+        }
+    }
+    for m in &model.muscles {
+        for s in ["fatigue", "ph"] {
+            assert!(has(&format!("muscle.{}.{s}", m.name)));
+        }
+    }
+    for n in [
+        "capacity_mode",
+        "hip_axis.max_torque",
+        "torque_ratio.max",
+        "qdd_ratio.max",
+        "foot.max_force",
+        "foot.max_acceleration",
+        "foot.singular",
+        "capacity.feasible",
+        "fatigue_model",
+        "fatigue_threshold",
+        "exertion",
+        "strength_scale.hip_flexors",
+        "strength_scale.ankle_dorsiflexors",
+    ] {
+        assert!(has(n), "{n}");
+    }
     let joints = model.joints.len() - 1;
-    assert_eq!(
-        outputs,
-        nl + model.muscles.len() * (2 + nl) + model.muscles.len() * 4 + nl + 1 + 6 * joints
-    );
+    let so = nl + model.muscles.len() * (2 + nl) + model.muscles.len() * 4 + nl + 1 + 6 * joints;
+    let capacity = 4 * nl + 5 + 2;
+    let fatigue = 2 * model.muscles.len();
+    assert_eq!(outputs, so + capacity + fatigue);
     assert!(vars
         .iter()
         .all(|v| !matches!(v.role, Role::Tau(l) if l >= nl)));

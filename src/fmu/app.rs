@@ -9,6 +9,11 @@ use std::path::Path;
 
 use super::interface::{self, Causality, Role, Spec, Type, Variable};
 use crate::analysis::{Carry, Criterion, SoSettings, StaticOptimization, TendonMode};
+use crate::capacity::simplex::Basis;
+use crate::capacity::{
+    Capacity, CapacityInputs, CapacityMode, CapacitySettings, CapacityWorkspace, Slot,
+};
+use crate::fatigue::{Fatigue, FatigueModel, MuscleGroup};
 use crate::fmi::{Logger, Phase, Slave, Status};
 use crate::model::{ExternalLoad, Model, Workspace, PELVIS_DOF};
 
@@ -61,13 +66,50 @@ pub struct State {
     pub carry: Carry,
     pub so_lambda: Vec<f64>,
     pub so_warm: bool,
+    /// Capacity parameters and task inputs.
+    pub capacity_mode: i32,
+    pub task_foot_point: [f64; 3],
+    pub hip_axis: [f64; 3],
+    pub torque_ratio: Vec<f64>,
+    pub qdd_ratio: Vec<f64>,
+    pub foot_direction: [f64; 3],
+    /// Capacity outputs; `cap_scalar`: hip-axis torque, torque ratio, acceleration ratio,
+    /// foot force, foot acceleration.
+    pub tau_max: Vec<f64>,
+    pub tau_min: Vec<f64>,
+    pub qdd_max: Vec<f64>,
+    pub qdd_min: Vec<f64>,
+    pub cap_scalar: [f64; 5],
+    pub foot_singular: bool,
+    pub capacity_feasible: bool,
+    /// The capacity LPs' warm-start bases. The running copy lives in the capacity workspace;
+    /// this one is filled when a state is saved and put back when it is restored.
+    pub cap_bases: Vec<Basis>,
+    /// Fatigue parameters and the exertion input.
+    pub fatigue_model: i32,
+    pub exertion: i32,
+    pub fatigue_threshold: f64,
+    pub group_strength: [f64; MuscleGroup::COUNT],
+    pub task_exertion: Vec<f64>,
+    /// Per-muscle three-compartment F, R, r (rows of 3).
+    pub three: Vec<f64>,
+    /// Fatigue state (`Fatigue::state`: pH, MA, MF, MR per muscle) at the current time.
+    pub fatigue_state: Vec<f64>,
+    /// Fatigue outputs of the last evaluation, and the drive it leaves for the next step.
+    pub fatigue: Vec<f64>,
+    pub ph: Vec<f64>,
+    pub drive: Vec<f64>,
+    /// Time of the last evaluation (-inf before the first): fmi2DoStep re-evaluates when the
+    /// time moved, since fatigue, criterion 6 and the compliant tendon change with time even
+    /// under constant inputs.
+    pub eval_time: f64,
 }
 
 const STATE_MAGIC: &[u8; 8] = b"MYOFMUST";
-const STATE_VERSION: u32 = 2;
+const STATE_VERSION: u32 = 3;
 
 impl State {
-    fn new(model: &Model, vars: &[Variable]) -> State {
+    fn new(model: &Model, vars: &[Variable], cws: &CapacityWorkspace, fatigue: &Fatigue) -> State {
         let nc = model.n_coordinates();
         let nl = model.n_leg();
         let nm = model.muscles.len();
@@ -101,6 +143,36 @@ impl State {
             carry: Carry::new(nm),
             so_lambda: vec![0.0; nl],
             so_warm: false,
+            capacity_mode: 0,
+            task_foot_point: [0.0; 3],
+            hip_axis: [0.0; 3],
+            torque_ratio: vec![0.0; nl],
+            qdd_ratio: vec![0.0; nl],
+            foot_direction: [0.0; 3],
+            tau_max: vec![0.0; nl],
+            tau_min: vec![0.0; nl],
+            qdd_max: vec![0.0; nl],
+            qdd_min: vec![0.0; nl],
+            cap_scalar: [0.0; 5],
+            foot_singular: false,
+            capacity_feasible: true,
+            cap_bases: cws.bases().to_vec(),
+            fatigue_model: 0,
+            exertion: 0,
+            fatigue_threshold: 0.5,
+            group_strength: [1.0; MuscleGroup::COUNT],
+            task_exertion: vec![0.0; nl],
+            three: (0..nm)
+                .flat_map(|i| {
+                    let p = fatigue.three_compartment_params(i);
+                    [p.fatigue_rate, p.recovery_rate, p.rest_multiplier]
+                })
+                .collect(),
+            fatigue_state: fatigue.state().to_vec(),
+            fatigue: vec![1.0; nm],
+            ph: fatigue.ph().to_vec(),
+            drive: vec![0.0; nm],
+            eval_time: f64::NEG_INFINITY,
         };
         for v in vars {
             if let (Some(x), Some(slot)) = (v.start, s.input_mut(v.role)) {
@@ -108,9 +180,12 @@ impl State {
             }
             let x = v.start.unwrap_or(0.0);
             match v.role {
-                Role::Derivatives => s.derivatives = x as i32,
-                Role::Criterion => s.criterion = x as i32,
-                Role::Tendon => s.tendon = x as i32,
+                Role::Derivatives
+                | Role::Criterion
+                | Role::Tendon
+                | Role::CapacityMode
+                | Role::FatigueModel
+                | Role::Exertion => *s.integer_mut(v.role).expect("integer") = x as i32,
                 r => {
                     if let Some(slot) = s.param_mut(r) {
                         *slot = x;
@@ -129,6 +204,32 @@ impl State {
             Role::FootForce(k) => &mut self.load.force[k],
             Role::FootPoint(k) => &mut self.load.point[k],
             Role::FootTorque(k) => &mut self.load.torque[k],
+            Role::TaskHipAxis(k) => &mut self.hip_axis[k],
+            Role::TaskTorqueRatio(l) => &mut self.torque_ratio[l],
+            Role::TaskQddRatio(l) => &mut self.qdd_ratio[l],
+            Role::TaskFootDirection(k) => &mut self.foot_direction[k],
+            Role::TaskExertion(l) => &mut self.task_exertion[l],
+            _ => return None,
+        })
+    }
+
+    fn integer_mut(&mut self, role: Role) -> Option<&mut i32> {
+        Some(match role {
+            Role::Derivatives => &mut self.derivatives,
+            Role::Criterion => &mut self.criterion,
+            Role::Tendon => &mut self.tendon,
+            Role::CapacityMode => &mut self.capacity_mode,
+            Role::FatigueModel => &mut self.fatigue_model,
+            Role::Exertion => &mut self.exertion,
+            _ => return None,
+        })
+    }
+
+    fn boolean(&self, role: Role) -> Option<bool> {
+        Some(match role {
+            Role::Feasible => self.feasible,
+            Role::FootSingular => self.foot_singular,
+            Role::CapacityFeasible => self.capacity_feasible,
             _ => return None,
         })
     }
@@ -140,6 +241,12 @@ impl State {
             Role::ReserveTorque => &mut self.so_real[2],
             Role::ReserveTolerance => &mut self.so_real[3],
             Role::Strength(m) => &mut self.strength[m],
+            Role::TaskFootPoint(k) => &mut self.task_foot_point[k],
+            Role::FatigueThreshold => &mut self.fatigue_threshold,
+            Role::GroupStrength(g) => &mut self.group_strength[g],
+            Role::FatigueRate(m) => &mut self.three[3 * m],
+            Role::RecoveryRate(m) => &mut self.three[3 * m + 1],
+            Role::RestMultiplier(m) => &mut self.three[3 * m + 2],
             _ => return None,
         })
     }
@@ -183,7 +290,37 @@ impl State {
             Role::Reserve(l) => self.reserve[l],
             Role::ReactionForce { joint, k } => self.reaction_force[3 * joint + k],
             Role::ReactionMoment { joint, k } => self.reaction_moment[3 * joint + k],
-            Role::Derivatives | Role::Criterion | Role::Tendon | Role::Feasible => return None,
+            Role::TaskFootPoint(k) => self.task_foot_point[k],
+            Role::TaskHipAxis(k) => self.hip_axis[k],
+            Role::TaskTorqueRatio(l) => self.torque_ratio[l],
+            Role::TaskQddRatio(l) => self.qdd_ratio[l],
+            Role::TaskFootDirection(k) => self.foot_direction[k],
+            Role::TauMax(l) => self.tau_max[l],
+            Role::TauMin(l) => self.tau_min[l],
+            Role::HipAxisMaxTorque => self.cap_scalar[0],
+            Role::TorqueRatioMax => self.cap_scalar[1],
+            Role::QddMax(l) => self.qdd_max[l],
+            Role::QddMin(l) => self.qdd_min[l],
+            Role::QddRatioMax => self.cap_scalar[2],
+            Role::FootMaxForce => self.cap_scalar[3],
+            Role::FootMaxAcceleration => self.cap_scalar[4],
+            Role::FatigueThreshold => self.fatigue_threshold,
+            Role::GroupStrength(g) => self.group_strength[g],
+            Role::TaskExertion(l) => self.task_exertion[l],
+            Role::Fatigue(m) => self.fatigue[m],
+            Role::Ph(m) => self.ph[m],
+            Role::FatigueRate(m) => self.three[3 * m],
+            Role::RecoveryRate(m) => self.three[3 * m + 1],
+            Role::RestMultiplier(m) => self.three[3 * m + 2],
+            Role::Derivatives
+            | Role::Criterion
+            | Role::Tendon
+            | Role::Feasible
+            | Role::CapacityMode
+            | Role::FootSingular
+            | Role::CapacityFeasible
+            | Role::FatigueModel
+            | Role::Exertion => return None,
         })
     }
 
@@ -243,6 +380,31 @@ impl State {
         f(out, &[self.carry.time.unwrap_or(0.0)]);
         f(out, &self.so_lambda);
         out.push(self.so_warm as u8);
+        out.extend_from_slice(&self.capacity_mode.to_le_bytes());
+        f(out, &self.task_foot_point);
+        f(out, &self.hip_axis);
+        f(out, &self.torque_ratio);
+        f(out, &self.qdd_ratio);
+        f(out, &self.foot_direction);
+        for v in [&self.tau_max, &self.tau_min, &self.qdd_max, &self.qdd_min] {
+            f(out, v);
+        }
+        f(out, &self.cap_scalar);
+        out.push(self.foot_singular as u8);
+        out.push(self.capacity_feasible as u8);
+        for b in &self.cap_bases {
+            b.encode(out);
+        }
+        out.extend_from_slice(&self.fatigue_model.to_le_bytes());
+        out.extend_from_slice(&self.exertion.to_le_bytes());
+        f(out, &[self.fatigue_threshold]);
+        f(out, &self.group_strength);
+        f(out, &self.task_exertion);
+        f(out, &self.three);
+        for v in [&self.fatigue_state, &self.fatigue, &self.ph, &self.drive] {
+            f(out, v);
+        }
+        f(out, &[self.eval_time]);
     }
 
     /// Reads what [`State::write`] wrote into `self`, whose sizes must match; `self` is
@@ -310,6 +472,47 @@ impl State {
         s.carry.time = has.then_some(t[0]);
         r.f64s(&mut s.so_lambda)?;
         s.so_warm = r.take(1)?[0] != 0;
+        s.capacity_mode = r.u32()? as i32;
+        r.f64s(&mut s.task_foot_point)?;
+        r.f64s(&mut s.hip_axis)?;
+        r.f64s(&mut s.torque_ratio)?;
+        r.f64s(&mut s.qdd_ratio)?;
+        r.f64s(&mut s.foot_direction)?;
+        for v in [
+            &mut s.tau_max,
+            &mut s.tau_min,
+            &mut s.qdd_max,
+            &mut s.qdd_min,
+        ] {
+            r.f64s(v)?;
+        }
+        r.f64s(&mut s.cap_scalar)?;
+        s.foot_singular = r.take(1)?[0] != 0;
+        s.capacity_feasible = r.take(1)?[0] != 0;
+        for b in &mut s.cap_bases {
+            b.decode(&mut r.0).map_err(|e| format!("FMU state: {e}"))?;
+        }
+        s.fatigue_model = r.u32()? as i32;
+        s.exertion = r.u32()? as i32;
+        r.f64s(std::slice::from_mut(&mut s.fatigue_threshold))?;
+        r.f64s(&mut s.group_strength)?;
+        r.f64s(&mut s.task_exertion)?;
+        r.f64s(&mut s.three)?;
+        for v in [
+            &mut s.fatigue_state,
+            &mut s.fatigue,
+            &mut s.ph,
+            &mut s.drive,
+        ] {
+            r.f64s(v)?;
+        }
+        r.f64s(std::slice::from_mut(&mut s.eval_time))?;
+        if !(0..=1).contains(&s.capacity_mode)
+            || !(0..=2).contains(&s.fatigue_model)
+            || !(0..=1).contains(&s.exertion)
+        {
+            return Err("FMU state: corrupt (capacity_mode, fatigue_model or exertion)".into());
+        }
         if !(1..=6).contains(&s.criterion) || !(0..=1).contains(&s.tendon) {
             return Err("FMU state: corrupt (criterion or tendon)".into());
         }
@@ -360,7 +563,19 @@ pub struct LegApp {
     /// Scratch for the estimated qd, qdd (`derivatives` = 1).
     est_qd: Vec<f64>,
     est_qdd: Vec<f64>,
+    /// The accelerations the last evaluation used (inputs or estimate), for the capacity.
+    qdd_used: Vec<f64>,
     so: StaticOptimization,
+    cap: Capacity,
+    cws: CapacityWorkspace,
+    cap_inputs: CapacityInputs,
+    cap_settings: CapacitySettings,
+    fatigue: Fatigue,
+    /// Per muscle: its group's index, and muscle × group strength scale of this step.
+    group: Vec<usize>,
+    strength_eff: Vec<f64>,
+    /// Scratch for `Fatigue::advance`.
+    fatigue_scratch: Vec<f64>,
 }
 
 impl LegApp {
@@ -377,8 +592,15 @@ impl LegApp {
         let model = Model::from_json(text).map_err(|e| format!("{origin}: {e}"))?;
         let spec = Spec::from_model_json(text)?;
         let vars = interface::variables(&spec);
-        let st = State::new(&model, &vars);
+        let names: Vec<&str> = model.muscles.iter().map(|m| m.name.as_str()).collect();
+        let fatigue = Fatigue::new(&names, FatigueModel::None).map_err(|e| {
+            format!("{origin}: {e} (fatigue groups are defined for gait2392's muscles)")
+        })?;
+        let cap = Capacity::new(&model);
+        let cws = cap.workspace();
+        let st = State::new(&model, &vars, &cws, &fatigue);
         let nc = model.n_coordinates();
+        let nm = model.muscles.len();
         Ok(LegApp {
             ws: Workspace::new(&model),
             warned: vec![false; vars.len()],
@@ -387,7 +609,16 @@ impl LegApp {
             vars,
             est_qd: vec![0.0; nc],
             est_qdd: vec![0.0; nc],
+            qdd_used: vec![0.0; nc],
             so: StaticOptimization::new(&model),
+            cap_inputs: CapacityInputs::new(&model),
+            cap_settings: CapacitySettings::new(&model),
+            cap,
+            cws,
+            group: (0..nm).map(|i| fatigue.group(i).index()).collect(),
+            strength_eff: vec![1.0; nm],
+            fatigue_scratch: vec![0.0; nm],
+            fatigue,
             model,
         })
     }
@@ -470,6 +701,15 @@ impl LegApp {
         };
         self.model
             .evaluate(&mut self.ws, &self.st.q, qd, qdd, &self.st.load);
+        self.qdd_used.copy_from_slice(qdd);
+        self.st.eval_time = self.st.time;
+        // Fatigue of the current state: its capacity scales the active forces of this step.
+        self.fatigue.capacity_into(&mut self.st.fatigue);
+        self.st.ph.copy_from_slice(self.fatigue.ph());
+        self.so.active_scale.copy_from_slice(&self.st.fatigue);
+        for (m, k) in self.strength_eff.iter_mut().enumerate() {
+            *k = self.st.strength[m] * self.st.group_strength[self.group[m]];
+        }
         let outs: [(&[f64], &mut Vec<f64>); 4] = [
             (&self.ws.tau, &mut self.st.tau),
             (&self.ws.length, &mut self.st.length),
@@ -483,6 +723,7 @@ impl LegApp {
         if s >= Status::Error {
             return s;
         }
+        let s = s.max(self.solve_capacity(func, log));
         self.st.dirty = false;
         let n_leg = self.st.tau.len();
         if let Some(v) = self.vars.iter().find(|v| {
@@ -509,7 +750,7 @@ impl LegApp {
             &self.ws,
             &settings,
             prev.as_ref(),
-            &self.st.strength,
+            &self.strength_eff,
         );
         if !status.is_solved() {
             log.error(&format!(
@@ -561,6 +802,159 @@ impl LegApp {
         Status::Ok
     }
 
+    /// The capacity LPs on the static optimisation's force bounds of this step (so strength
+    /// and fatigue act on both alike), and the drive the next fatigue step takes.
+    fn solve_capacity(&mut self, func: &str, log: &Logger) -> Status {
+        let nm = self.model.muscles.len();
+        let rigid = self.st.tendon == 0;
+        for i in 0..nm {
+            // The rigid-tendon SO leaves passive force out (as OpenSim's); capacity keeps it.
+            let p = if rigid {
+                self.strength_eff[i] * self.cap.muscles[i].rigid_passive_force(self.ws.length[i])
+            } else {
+                0.0
+            };
+            self.cws.f_min[i] = self.so.fmin[i] + p;
+            self.cws.f_max[i] = self.so.fmax[i] + p;
+        }
+        let ci = &mut self.cap_inputs;
+        ci.hip_axis = self.st.hip_axis;
+        ci.torque_ratio.copy_from_slice(&self.st.torque_ratio);
+        ci.acceleration_ratio.copy_from_slice(&self.st.qdd_ratio);
+        ci.foot_direction = self.st.foot_direction;
+        let settings = CapacitySettings {
+            mode: if self.st.capacity_mode == 1 {
+                CapacityMode::KeepTask
+            } else {
+                CapacityMode::OthersFree
+            },
+            foot_point: self.st.task_foot_point,
+            ..self.cap_settings
+        };
+        // Maximal exertion: the coordinate with the largest |task.exertion|.
+        let mut exert: Option<(usize, f64)> = None;
+        if self.st.exertion == 1 {
+            for (l, &e) in self.st.task_exertion.iter().enumerate() {
+                if e != 0.0 && exert.is_none_or(|(_, b)| e.abs() > b.abs()) {
+                    exert = Some((l, e));
+                }
+            }
+        }
+        self.cws.record(exert.map(|(l, e)| {
+            if e > 0.0 {
+                Slot::TauMax(l)
+            } else {
+                Slot::TauMin(l)
+            }
+        }));
+        let status = self.cap.compute(
+            &self.model,
+            &self.ws,
+            &self.st.load,
+            &self.cap_inputs,
+            &settings,
+            &self.qdd_used,
+            &mut self.cws,
+        );
+        let o = &self.cws.out;
+        let st = &mut self.st;
+        st.tau_max.copy_from_slice(&o.tau_max);
+        st.tau_min.copy_from_slice(&o.tau_min);
+        st.qdd_max.copy_from_slice(&o.qdd_max);
+        st.qdd_min.copy_from_slice(&o.qdd_min);
+        st.cap_scalar = [
+            o.hip_axis_max_torque,
+            o.torque_ratio_max,
+            o.qdd_ratio_max,
+            o.foot_max_force,
+            o.foot_max_acceleration,
+        ];
+        // What drives fatigue over the coming step: the task's activations, or those of the
+        // maximal-torque LP (back from its forces through the affine force model) times the
+        // effort.
+        match (st.exertion, exert, self.cws.recorded()) {
+            (0, _, _) => st.drive.copy_from_slice(&st.activation),
+            (_, Some((_, e)), Some(x)) => {
+                for (i, d) in st.drive.iter_mut().enumerate() {
+                    let amin = self.cap.muscles[i].minimum_activation;
+                    let span = self.cws.f_max[i] - self.cws.f_min[i];
+                    let u = if span > 0.0 {
+                        ((x[i] - self.cws.f_min[i]) / span).clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                    *d = e.abs() * (amin + (1.0 - amin) * u);
+                }
+            }
+            _ => st.drive.fill(0.0),
+        }
+        let (was_feasible, was_singular) = (st.capacity_feasible, st.foot_singular);
+        st.capacity_feasible = status.feasible;
+        st.foot_singular = status.foot_singular;
+        let mut out = Status::Ok;
+        if was_feasible && !status.feasible {
+            let mut msg = format!(
+                "{func}: at time {} a capacity LP has no solution; reported as 0 with capacity.feasible = false:",
+                st.time
+            );
+            let legs = self.model.leg_coordinates();
+            let nl = legs.len();
+            for (k, info) in self.cws.lp_info.iter().enumerate() {
+                if matches!(
+                    info.status,
+                    crate::capacity::simplex::LpStatus::Optimal
+                        | crate::capacity::simplex::LpStatus::Unsolved
+                ) {
+                    continue;
+                }
+                let name = match k {
+                    k if k < nl => format!("tau_max.{}", legs[k].name),
+                    k if k < 2 * nl => format!("tau_min.{}", legs[k - nl].name),
+                    k if k < 3 * nl => format!("qdd_max.{}", legs[k - 2 * nl].name),
+                    k if k < 4 * nl => format!("qdd_min.{}", legs[k - 3 * nl].name),
+                    k => [
+                        "hip_axis.max_torque",
+                        "torque_ratio.max",
+                        "qdd_ratio.max",
+                        "foot.max_force",
+                        "foot.max_acceleration",
+                    ][k - 4 * nl]
+                        .to_string(),
+                };
+                msg.push_str(&format!(" {name} ({:?})", info.status));
+            }
+            log.warning(&msg);
+            out = Status::Warning;
+        }
+        if !was_singular && status.foot_singular {
+            log.warning(&format!(
+                "{func}: at time {} the foot force or acceleration LP is unbounded (singular posture, straight knee?): reported at its cap ({} N, {} m/s2) with foot.singular = true",
+                st.time, settings.foot_force_cap, settings.foot_acceleration_cap
+            ));
+            out = Status::Warning;
+        }
+        out
+    }
+
+    /// Puts the fatigue parameters of the state into the fatigue model.
+    fn configure_fatigue(&mut self) {
+        let model = FatigueModel::from_index(self.st.fatigue_model as i64).unwrap_or_default();
+        self.fatigue.set_model(model);
+        // In range: the parameters' bounds are the model's.
+        let _ = self
+            .fatigue
+            .set_fatigue_threshold(self.st.fatigue_threshold);
+        for i in 0..self.fatigue.n_muscles() {
+            let mut p = *self.fatigue.three_compartment_params(i);
+            [p.fatigue_rate, p.recovery_rate, p.rest_multiplier] = [
+                self.st.three[3 * i],
+                self.st.three[3 * i + 1],
+                self.st.three[3 * i + 2],
+            ];
+            let _ = self.fatigue.set_three_compartment_params(i, p);
+        }
+    }
+
     /// Adds the current sample (time, q) to the history, newest first.
     fn commit_sample(&mut self) {
         let nc = self.st.q.len();
@@ -602,6 +996,9 @@ impl Slave for LegApp {
         self.st.clone_from(&self.start);
         self.warned.fill(false);
         self.so.reset();
+        self.cws.reset_bases();
+        self.fatigue.reset();
+        self.configure_fatigue();
         Status::Ok
     }
 
@@ -616,6 +1013,7 @@ impl Slave for LegApp {
     }
 
     fn exit_initialization_mode(&mut self, log: &Logger) -> Status {
+        self.configure_fatigue();
         self.evaluate("fmi2ExitInitializationMode", log)
     }
 
@@ -632,6 +1030,9 @@ impl Slave for LegApp {
             self.st.time = t;
             self.st.dirty |= self.st.derivatives == 1;
         }
+        // Time moved since the outputs were computed: fatigue and the previous-step terms
+        // changed even if no input did.
+        self.st.dirty |= self.st.eval_time != t;
         let s = self.evaluate("fmi2DoStep", log);
         if s >= Status::Error {
             return s;
@@ -642,6 +1043,16 @@ impl Slave for LegApp {
         st.carry.activation.copy_from_slice(&st.activation);
         st.carry.fiber_length.copy_from_slice(&st.fiber_length);
         st.carry.time = Some(t);
+        if self.fatigue.model() != FatigueModel::None {
+            if let Err(e) = self
+                .fatigue
+                .advance(h, &self.st.drive, &mut self.fatigue_scratch)
+            {
+                log.error(&format!("fmi2DoStep: at time {t}: {e}"));
+                return Status::Error;
+            }
+            self.st.fatigue_state.copy_from_slice(self.fatigue.state());
+        }
         self.st.time = t + h;
         s
     }
@@ -738,12 +1149,11 @@ impl Slave for LegApp {
             let Some(v) = self.var(r, Type::Integer, "fmi2GetInteger", log) else {
                 return Status::Error;
             };
-            *out = match v.role {
-                Role::Derivatives => self.st.derivatives,
-                Role::Criterion => self.st.criterion,
-                Role::Tendon => self.st.tendon,
-                other => unreachable!("Integer variable with role {other:?}"),
-            };
+            let role = v.role;
+            *out = *self
+                .st
+                .integer_mut(role)
+                .unwrap_or_else(|| unreachable!("Integer variable with role {role:?}"));
         }
         Status::Ok
     }
@@ -769,12 +1179,11 @@ impl Slave for LegApp {
             }
         }
         for (&r, &x) in vr.iter().zip(value) {
-            match self.vars[r as usize].role {
-                Role::Derivatives => self.st.derivatives = x,
-                Role::Criterion => self.st.criterion = x,
-                Role::Tendon => self.st.tendon = x,
-                other => unreachable!("Integer variable with role {other:?}"),
-            }
+            let role = self.vars[r as usize].role;
+            *self
+                .st
+                .integer_mut(role)
+                .unwrap_or_else(|| unreachable!("Integer variable with role {role:?}")) = x;
             self.st.dirty = true;
         }
         Status::Ok
@@ -793,24 +1202,35 @@ impl Slave for LegApp {
             }
         }
         for (&r, out) in vr.iter().zip(value) {
-            *out = match self.vars[r as usize].role {
-                Role::Feasible => self.st.feasible as i32,
-                other => unreachable!("Boolean variable with role {other:?}"),
-            };
+            let role = self.vars[r as usize].role;
+            *out = self
+                .st
+                .boolean(role)
+                .unwrap_or_else(|| unreachable!("Boolean variable with role {role:?}"))
+                as i32;
         }
         Status::Ok
     }
 
     fn new_state(&self) -> State {
-        self.st.clone()
+        let mut s = self.st.clone();
+        s.cap_bases.clone_from_slice(self.cws.bases());
+        s
     }
 
     fn save_state(&self, into: &mut State) {
         into.clone_from(&self.st);
+        into.cap_bases.clone_from_slice(self.cws.bases());
     }
 
     fn restore_state(&mut self, from: &State) {
         self.st.clone_from(from);
+        self.cws.set_bases(&self.st.cap_bases);
+        // Checked when deserialised; a state taken from this instance is valid.
+        if self.fatigue.set_state(&self.st.fatigue_state).is_err() {
+            self.fatigue.reset();
+        }
+        self.configure_fatigue();
         // The solver continues from the multipliers it had when the state was taken.
         if self.st.so_warm {
             let n = self.model.muscles.len() + self.model.n_leg();
@@ -827,7 +1247,14 @@ impl Slave for LegApp {
     }
 
     fn deserialize_state(&self, bytes: &[u8], into: &mut State) -> Result<(), String> {
-        into.read(bytes)
+        let mut s = into.clone();
+        s.read(bytes)?;
+        self.fatigue
+            .clone()
+            .set_state(&s.fatigue_state)
+            .map_err(|e| format!("FMU state: {e}"))?;
+        *into = s;
+        Ok(())
     }
 }
 
@@ -860,9 +1287,21 @@ mod tests {
             &mut s.length,
             &mut s.speed,
             &mut s.moment_arm,
+            &mut s.torque_ratio,
+            &mut s.tau_min,
+            &mut s.qdd_max,
+            &mut s.fatigue,
+            &mut s.drive,
+            &mut s.task_exertion,
         ] {
             v.iter_mut().for_each(|x| *x = next());
         }
+        s.cap_scalar = [next(), next(), next(), next(), next()];
+        s.fatigue_threshold = next();
+        s.eval_time = next();
+        s.capacity_mode = 1;
+        s.fatigue_model = 2;
+        s.foot_singular = true;
         s.load.force = [next(), -0.0, next()];
         s.load.point = [next(), next(), next()];
         s.load.torque = [next(), next(), next()];
@@ -883,6 +1322,13 @@ mod tests {
         longer.push(0);
         assert!(t.read(&longer).is_err());
         assert_eq!(t, before);
+    }
+
+    #[test]
+    fn interface_constants_match_the_libraries() {
+        let names: Vec<&str> = MuscleGroup::ALL.iter().map(|g| g.name()).collect();
+        assert_eq!(names, interface::muscle_groups().collect::<Vec<_>>());
+        assert_eq!(crate::capacity::FOOT_POINT_R, interface::FOOT_POINT_R);
     }
 
     #[test]

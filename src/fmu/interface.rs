@@ -3,16 +3,23 @@
 //!
 //! This one file is compiled twice: by build.rs (`#[path]`, to write the XML that goes into the
 //! FMU) and by the library (to dispatch value references at run time), so the XML and the
-//! running FMU cannot disagree. It may therefore use only std and serde_json.
+//! running FMU cannot disagree. It may therefore use only std and serde_json, and the fatigue
+//! groups file (std only), included below for the muscle groups and their published defaults.
 //!
 //! To add variables: add a [`Role`], push them in [`variables`] and give the role its
 //! dependencies in [`Role::depends_on`]; the bridge (`app.rs`) then reads or writes them.
 
 use std::fmt::Write as _;
 
+// The same source as `crate::fatigue::groups`, so names and defaults cannot drift apart
+// (build.rs cannot see the crate, hence a second copy of the module rather than a `use`).
+#[allow(dead_code, clippy::duplicate_mod)]
+#[path = "../fatigue/groups.rs"]
+mod groups;
+
 pub const MODEL_IDENTIFIER: &str = "myofmu";
 /// Enters the GUID: bump when the meaning of the variables changes without their names changing.
-pub const INTERFACE_VERSION: &str = "myofmu-fmi2/1";
+pub const INTERFACE_VERSION: &str = "myofmu-fmi2/2";
 /// The model data's leading pelvis coordinates (`model::PELVIS_DOF`, repeated here because this
 /// file cannot see the model module; the bridge asserts they agree).
 pub const PELVIS_DOF: usize = 6;
@@ -21,6 +28,8 @@ pub const PELVIS_DOF: usize = 6;
 #[derive(Clone, Debug, PartialEq)]
 pub struct Spec {
     pub model_name: String,
+    /// "r" or "l" (mirrors the default foot point).
+    pub side: String,
     pub coordinates: Vec<CoordSpec>,
     pub muscles: Vec<String>,
     /// The leg's joints (after the pelvis joint), for the reaction outputs.
@@ -50,6 +59,7 @@ impl Spec {
                 .ok_or_else(|| format!("model data: {what} is not a number"))
         };
         let model_name = str_of(&v["name"], "name")?;
+        let side = str_of(&v["side"], "side")?;
         let coords = v["coordinates"]
             .as_array()
             .ok_or("model data: no coordinates array")?;
@@ -98,6 +108,7 @@ impl Spec {
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Spec {
             model_name,
+            side,
             coordinates,
             muscles,
             joints,
@@ -177,7 +188,48 @@ pub enum Role {
         joint: usize,
         k: usize,
     },
+    /// Capacity (Komura et al. 1999 sections 5-8): parameters, task inputs, outputs.
+    CapacityMode,
+    TaskFootPoint(usize),
+    TaskHipAxis(usize),
+    TaskTorqueRatio(usize),
+    TaskQddRatio(usize),
+    TaskFootDirection(usize),
+    TauMax(usize),
+    TauMin(usize),
+    HipAxisMaxTorque,
+    TorqueRatioMax,
+    QddMax(usize),
+    QddMin(usize),
+    QddRatioMax,
+    FootMaxForce,
+    FootMaxAcceleration,
+    FootSingular,
+    CapacityFeasible,
+    /// Fatigue (section 9): parameters, the exertion input, outputs.
+    FatigueModel,
+    FatigueThreshold,
+    Exertion,
+    GroupStrength(usize),
+    TaskExertion(usize),
+    Fatigue(usize),
+    Ph(usize),
+    /// Per-muscle three-compartment rates: F, R (1/s) and the rest multiplier r.
+    FatigueRate(usize),
+    RecoveryRate(usize),
+    RestMultiplier(usize),
 }
+
+/// Names of the muscle groups of the `strength_scale.<group>` parameters, in the order of
+/// `fatigue::MuscleGroup::ALL`.
+pub fn muscle_groups() -> impl Iterator<Item = &'static str> {
+    groups::MuscleGroup::ALL.iter().map(|g| g.name())
+}
+
+/// Default point of the foot force and acceleration, calcn frame of a right leg (m): under
+/// the ball of the foot, the gait2392 mtp joint centre lowered by 2.3 cm (sole depth). The
+/// capacity module has the same constant (a test checks); z changes sign for a left leg.
+pub const FOOT_POINT_R: [f64; 3] = [0.1788, -0.025, 0.00108];
 
 /// Which inputs an output depends on (for ModelStructure).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -189,6 +241,8 @@ struct Deps {
     foot: bool,
     /// The `derivatives` parameter (only an initial unknown's dependency).
     derivatives: bool,
+    /// The capacity task inputs (`task.hip_axis`, ratios, foot direction).
+    task: bool,
 }
 
 impl Role {
@@ -201,6 +255,16 @@ impl Role {
             qdd: false,
             foot: false,
             derivatives: false,
+            task: false,
+        };
+        let all = Deps {
+            leg_q: true,
+            leg_qd: true,
+            pelvis: true,
+            qdd: true,
+            foot: true,
+            derivatives: true,
+            task: false,
         };
         match self {
             // A path moves rigidly with the pelvis: its length ignores the pelvis coordinates.
@@ -223,14 +287,19 @@ impl Role {
             | Role::Reserve(_)
             | Role::Feasible
             | Role::ReactionForce { .. }
-            | Role::ReactionMoment { .. } => Some(Deps {
-                leg_q: true,
-                leg_qd: true,
-                pelvis: true,
-                qdd: true,
-                foot: true,
-                derivatives: true,
-            }),
+            | Role::ReactionMoment { .. } => Some(all),
+            // The task inputs enter only the LPs that use them; the per-coordinate torques and
+            // accelerations do not depend on them.
+            Role::TauMax(_) | Role::TauMin(_) | Role::QddMax(_) | Role::QddMin(_) => Some(all),
+            Role::HipAxisMaxTorque
+            | Role::TorqueRatioMax
+            | Role::QddRatioMax
+            | Role::FootMaxForce
+            | Role::FootMaxAcceleration
+            | Role::FootSingular
+            | Role::CapacityFeasible => Some(Deps { task: true, ..all }),
+            // Fatigue is a state: it changes across fmi2DoStep, not with this step's inputs.
+            Role::Fatigue(_) | Role::Ph(_) => Some(none),
             _ => None,
         }
     }
@@ -267,6 +336,7 @@ pub const UNITS: &[(&str, [i32; 4])] = &[
     ("N", [1, 1, -2, 0]),
     ("N.m", [1, 2, -2, 0]),
     ("Pa", [1, -1, -2, 0]),
+    ("1/s", [0, 0, -1, 0]),
     ("1", [0, 0, 0, 0]),
 ];
 
@@ -469,7 +539,233 @@ pub fn variables(spec: &Spec) -> Vec<Variable> {
         }
     }
     static_optimization_variables(&mut t, spec);
+    capacity_variables(&mut t, spec);
+    fatigue_variables(&mut t, spec);
     t.0
+}
+
+fn int_param(t: &mut Table, name: &str, role: Role, start: f64, max: f64, d: &str) {
+    t.push(Variable {
+        name: name.into(),
+        vr: 0,
+        role,
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        ty: Type::Integer,
+        start: Some(start),
+        min: 0.0,
+        max,
+        unit: None,
+        description: d.into(),
+        warn_range: None,
+    });
+}
+
+#[allow(clippy::too_many_arguments)]
+fn real_param(
+    t: &mut Table,
+    name: &str,
+    role: Role,
+    start: f64,
+    min: f64,
+    max: f64,
+    unit: &'static str,
+    d: &str,
+) {
+    t.push(Variable {
+        name: name.into(),
+        vr: 0,
+        role,
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        ty: Type::Real,
+        start: Some(start),
+        min,
+        max,
+        unit: Some(unit),
+        description: d.into(),
+        warn_range: None,
+    });
+}
+
+fn bool_output(t: &mut Table, name: &str, role: Role, d: &str) {
+    t.push(Variable {
+        name: name.into(),
+        vr: 0,
+        role,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        ty: Type::Boolean,
+        start: None,
+        min: 0.0,
+        max: 1.0,
+        unit: None,
+        description: d.into(),
+        warn_range: None,
+    });
+}
+
+pub const CAPACITY_MODE_DESCRIPTION: &str = "What the other coordinates do while tau_max, tau_min, \
+qdd_max and qdd_min of one coordinate are maximised: 0 free (a dynamometer test: every muscle at the \
+force bound its moment arm points to); 1 they keep this step's inverse-dynamics torques (tau_*) or \
+accelerations (qdd_*): how much more this joint can give while the task goes on (one LP each). The \
+hip-axis and torque-ratio maxima use the same rule for the coordinates they leave out";
+
+pub const CAPACITY_BOUNDS_NOTE: &str =
+    "Muscle force bounds are the static optimisation's at this step \
+(tendon parameter; current fiber velocities; strength and fatigue applied), with the passive fiber \
+force added under tendon 0";
+
+/// Parameters, task inputs and outputs of the capacity LPs, after the muscle-force ones.
+fn capacity_variables(t: &mut Table, spec: &Spec) {
+    let axis = ["x", "y", "z"];
+    let leg = &spec.coordinates[PELVIS_DOF..];
+    int_param(
+        t,
+        "capacity_mode",
+        Role::CapacityMode,
+        0.0,
+        1.0,
+        CAPACITY_MODE_DESCRIPTION,
+    );
+    let mut fp = FOOT_POINT_R;
+    if spec.side == "l" {
+        fp[2] = -fp[2];
+    }
+    for (k, a) in axis.iter().enumerate() {
+        real_param(t, &format!("task.foot_point.{a}"), Role::TaskFootPoint(k), fp[k], -1.0, 1.0, "m",
+            &format!("Point of the foot force and acceleration (foot.max_force, foot.max_acceleration), calcn frame, {a} (m); default under the ball of the foot: gait2392's mtp joint centre lowered 2.3 cm"));
+    }
+    for (k, a) in axis.iter().enumerate() {
+        t.input(format!("task.hip_axis.{a}"), Role::TaskHipAxis(k), if k == 2 { 1.0 } else { 0.0 }, 1e3, "1",
+            format!("Axis of hip_axis.max_torque, pelvis frame (x forward, y up, z to the right), {a} component; normalised inside. Default z: flexion of a right hip; all zero: not computed (0)"));
+    }
+    for (l, c) in leg.iter().enumerate() {
+        t.input(format!("task.torque_ratio.{}", c.name), Role::TaskTorqueRatio(l), 0.0, 1e3, "1",
+            format!("Component of the joint-torque ratio of torque_ratio.max at {} (Komura eq. 24-27); the vector is normalised inside; all zero (default): torque_ratio.max is not computed (0)", c.name));
+    }
+    for (l, c) in leg.iter().enumerate() {
+        t.input(format!("task.qdd_ratio.{}", c.name), Role::TaskQddRatio(l), 0.0, 1e3, "1",
+            format!("Component of the acceleration ratio of qdd_ratio.max at {} (Komura eq. 30-31); normalised inside; all zero (default): qdd_ratio.max is not computed (0)", c.name));
+    }
+    for (k, a) in axis.iter().enumerate() {
+        t.input(format!("task.foot_direction.{a}"), Role::TaskFootDirection(k), if k == 1 { -1.0 } else { 0.0 }, 1e3, "1",
+            format!("Direction of the force the foot exerts on its surroundings (and of the foot acceleration), ground frame, {a} component; normalised inside. Default -y: pushing down; all zero: the foot outputs are not computed (0)"));
+    }
+    for (l, c) in leg.iter().enumerate() {
+        t.output(format!("tau_max.{}", c.name), Role::TauMax(l), bounds::TORQUE, "N.m",
+            format!("Largest generalized force the muscles can exert at {} in its positive sense (N.m), capacity_mode rule for the others. {CAPACITY_BOUNDS_NOTE}", c.name));
+        t.output(format!("tau_min.{}", c.name), Role::TauMin(l), bounds::TORQUE, "N.m",
+            format!("Largest generalized force at {} in its negative sense, as a signed value (N.m, normally <= 0; passive force can make it positive)", c.name));
+    }
+    t.output("hip_axis.max_torque".into(), Role::HipAxisMaxTorque, bounds::TORQUE, "N.m",
+        "Largest hip moment exactly along task.hip_axis (N.m), the other leg coordinates free (capacity_mode 0) or at their inverse-dynamics torques (1)".into());
+    t.output("torque_ratio.max".into(), Role::TorqueRatioMax, bounds::TORQUE, "N.m",
+        "Largest N with leg generalized forces N n, n = task.torque_ratio normalised (N.m), Komura eq. 24-27".into());
+    for (l, c) in leg.iter().enumerate() {
+        t.output(format!("qdd_max.{}", c.name), Role::QddMax(l), bounds::ANGULAR_ACCELERATION, "rad/s2",
+            format!("Largest angular acceleration of {} in its positive sense (rad/s2) from this step's posture and speeds, the foot free (Komura eq. 28-29)", c.name));
+        t.output(
+            format!("qdd_min.{}", c.name),
+            Role::QddMin(l),
+            bounds::ANGULAR_ACCELERATION,
+            "rad/s2",
+            format!(
+                "Largest angular acceleration of {} in its negative sense, signed (rad/s2)",
+                c.name
+            ),
+        );
+    }
+    t.output("qdd_ratio.max".into(), Role::QddRatioMax, bounds::ANGULAR_ACCELERATION, "rad/s2",
+        "Largest T with leg accelerations T n, n = task.qdd_ratio normalised (rad/s2), Komura eq. 30-31".into());
+    t.output("foot.max_force".into(), Role::FootMaxForce, bounds::FORCE, "N",
+        "Largest force F the foot can exert on its surroundings along task.foot_direction at task.foot_point while the muscles also carry the leg's own inverse dynamics (gravity and this step's accelerations, the foot.* load left out): R f = tau_own + J^T (F d) (N). Capped at 1e4 N near a straight knee (foot.singular)".into());
+    t.output("foot.max_acceleration".into(), Role::FootMaxAcceleration, bounds::LINEAR_ACCELERATION, "m/s2",
+        "Largest acceleration of task.foot_point along task.foot_direction, foot unloaded (m/s2), Komura eq. 32-36; capped at 1e4 m/s2 (foot.singular)".into());
+    bool_output(t, "foot.singular", Role::FootSingular,
+        "True when foot.max_force or foot.max_acceleration reached its cap: a singular posture (straight knee) where the LP is unbounded");
+    bool_output(
+        t,
+        "capacity.feasible",
+        Role::CapacityFeasible,
+        "False when a capacity LP was infeasible or failed this step (its output is then 0)",
+    );
+}
+
+pub const FATIGUE_MODEL_DESCRIPTION: &str = "Muscle fatigue: 0 none; 1 Giat et al. intracellular pH \
+(Komura et al. 1999 eq. 41-45, Table 4): fatigue phase while the drive exceeds fatigue_threshold, \
+recovery otherwise, advanced by the exact solution over each step; 2 three-compartment (Xia and \
+Frey-Law 2008, rest multiplier of Looft et al. 2018), per-group published rates. Remaining capacity \
+multiplies each muscle's active force, so fmax, the muscle forces and every capacity output";
+
+pub const EXERTION_DESCRIPTION: &str =
+    "What drives fatigue over each step: 0 the static-optimisation \
+activations of the task; 1 maximal effort at the coordinate with the largest |task.exertion.*| in \
+its sign's sense, with that magnitude: the muscles take the activations of that coordinate's \
+maximal-torque LP (tau_max or tau_min, capacity_mode rule) times the magnitude";
+
+/// Parameters, the exertion input and outputs of muscle fatigue.
+fn fatigue_variables(t: &mut Table, spec: &Spec) {
+    int_param(
+        t,
+        "fatigue_model",
+        Role::FatigueModel,
+        0.0,
+        2.0,
+        FATIGUE_MODEL_DESCRIPTION,
+    );
+    real_param(t, "fatigue_threshold", Role::FatigueThreshold, 0.5, 0.0, 1.0, "1",
+        "Giat model: a muscle whose drive (activation) exceeds this is in the fatigue phase, else recovering (0.5 as in Komura et al. 1999)");
+    int_param(
+        t,
+        "exertion",
+        Role::Exertion,
+        0.0,
+        1.0,
+        EXERTION_DESCRIPTION,
+    );
+    for (g, name) in muscle_groups().enumerate() {
+        real_param(t, &format!("strength_scale.{name}"), Role::GroupStrength(g), 1.0, 0.0, 10.0, "1",
+            &format!("Strength scale of the {} (training above 1, weakness below): multiplies the maximum isometric force of each of its muscles, with muscle.*.strength_scale", name.replace('_', " ")));
+    }
+    for (l, c) in spec.coordinates[PELVIS_DOF..].iter().enumerate() {
+        t.input(format!("task.exertion.{}", c.name), Role::TaskExertion(l), 0.0, 1.0, "1",
+            format!("Effort at {} for exertion = 1: -1..1, sign the sense (tau_max or tau_min), magnitude the fraction of maximal effort", c.name));
+    }
+    for (m, name) in spec.muscles.iter().enumerate() {
+        let v = t.output(format!("muscle.{name}.fatigue"), Role::Fatigue(m), 1.0, "1",
+            format!("Remaining capacity of {name} (0..1): f_N(pH) (fatigue_model 1), 1 - MF (2), 1 (0); multiplies its active force"));
+        v.min = 0.0;
+        v.variability = Variability::Discrete;
+    }
+    for (m, name) in spec.muscles.iter().enumerate() {
+        let v = t.output(
+            format!("muscle.{name}.ph"),
+            Role::Ph(m),
+            14.0,
+            "1",
+            format!(
+                "Intracellular pH of {name} (Giat model; the resting value under the other models)"
+            ),
+        );
+        v.min = 0.0;
+        v.variability = Variability::Discrete;
+    }
+    // Three-compartment rates per muscle, defaults from its group's joint (sources in
+    // src/fatigue/groups.rs); a muscle gait2392 does not have gets none (the FMU refuses it).
+    for (m, name) in spec.muscles.iter().enumerate() {
+        let Some(g) = groups::group_of(name) else {
+            continue;
+        };
+        let p = g.three_compartment_defaults();
+        let joint = format!("{:?}", g.joint()).to_lowercase();
+        real_param(t, &format!("muscle.{name}.fatigue_rate"), Role::FatigueRate(m), p.fatigue_rate, 0.0, 1.0, "1/s",
+            &format!("Three-compartment fatigue rate F of {name} (1/s); default the {joint} value of Frey-Law, Looft and Heitsman 2012 ({} group)", g.name()));
+        real_param(t, &format!("muscle.{name}.recovery_rate"), Role::RecoveryRate(m), p.recovery_rate, 0.0, 1.0, "1/s",
+            &format!("Three-compartment recovery rate R of {name} (1/s); default the {joint} value of Frey-Law, Looft and Heitsman 2012"));
+        real_param(t, &format!("muscle.{name}.rest_multiplier"), Role::RestMultiplier(m), p.rest_multiplier, 0.0, 100.0, "1",
+            &format!("Three-compartment rest multiplier r of {name}: recovery is r R while resting; default 15 (Looft, Herkert and Frey-Law 2018)"));
+    }
 }
 
 /// Parameters and outputs of the muscle-force solution (static optimisation and joint
@@ -887,6 +1183,10 @@ fn model_description_with_guid(spec: &Spec, guid: &str) -> String {
             Role::Qdd(_) => d.qdd,
             Role::FootForce(_) | Role::FootPoint(_) | Role::FootTorque(_) => d.foot,
             Role::Derivatives => initial && d.derivatives,
+            Role::TaskHipAxis(_)
+            | Role::TaskTorqueRatio(_)
+            | Role::TaskQddRatio(_)
+            | Role::TaskFootDirection(_) => d.task,
             _ => false,
         });
         ids.iter()

@@ -5,6 +5,7 @@
 //! Per step: `Capacity::muscle_bounds` (compliant equilibrium at the current lengths and
 //! speeds) and `Capacity::compute` in mode 0 (14 closed-form torques and accelerations, 5 LPs)
 //! and mode 1 (33 LPs), each warm-started from the previous step.
+use myofmu::analysis::{Carry, SoSettings, StaticOptimization, TendonMode};
 use myofmu::capacity::{
     Capacity, CapacityInputs, CapacityMode, CapacitySettings, FiberVelocityScheme, Slot,
 };
@@ -168,6 +169,61 @@ fn main() {
             100.0 * warm as f64 / lps.max(1) as f64,
             infeasible as f64 / n
         );
+    }
+
+    // What the FMU does each step: static optimisation (criterion 5) gives the force bounds,
+    // the capacity adds the passive force (rigid tendon) and solves its LPs.
+    println!(
+        "  as in the FMU (bounds from the static optimisation, criterion 5), median per step:"
+    );
+    for tendon in [TendonMode::Rigid, TendonMode::Compliant] {
+        for mode in [CapacityMode::OthersFree, CapacityMode::KeepTask] {
+            let mut settings = CapacitySettings::new(&model);
+            settings.mode = mode;
+            let so_settings = SoSettings {
+                tendon,
+                reserve_tolerance: 1e6,
+                ..SoSettings::default()
+            };
+            let mut so = StaticOptimization::new(&model);
+            let mut carry = Carry::new(cap.n_muscles);
+            let mut cws = cap.workspace();
+            let (mut tso, mut tcap) = (Vec::new(), Vec::new());
+            for _pass in 0..3 {
+                carry.clear();
+                for (k, (q, qd, qdd)) in steps.iter().enumerate() {
+                    let t = k as f64 * 1e-3;
+                    model.evaluate(&mut ws, q, qd, qdd, &load);
+                    let s0 = Instant::now();
+                    let prev = carry.previous(t);
+                    so.solve(&model, &ws, &so_settings, prev.as_ref(), &strength);
+                    let s1 = Instant::now();
+                    for i in 0..cap.n_muscles {
+                        let p = if tendon == TendonMode::Rigid {
+                            cap.muscles[i].rigid_passive_force(ws.length[i])
+                        } else {
+                            0.0
+                        };
+                        cws.f_min[i] = so.fmin[i] + p;
+                        cws.f_max[i] = so.fmax[i] + p;
+                    }
+                    cap.compute(&model, &ws, &load, &inputs, &settings, qdd, &mut cws);
+                    let s2 = Instant::now();
+                    black_box(&cws.out);
+                    carry.commit(&so, t);
+                    tso.push((s1 - s0).as_secs_f64());
+                    tcap.push((s2 - s1).as_secs_f64());
+                }
+            }
+            println!(
+                "    tendon {tendon:?}, mode {} ({mode:?}): static optimisation {:.1} us, all \
+                 capacity outputs {:.1} us (p90 {:.1})",
+                mode as u8,
+                1e6 * percentile(&mut tso, 0.5),
+                1e6 * percentile(&mut tcap.clone(), 0.5),
+                1e6 * percentile(&mut tcap, 0.9),
+            );
+        }
     }
 
     // Clarabel on the mode-1 torque LP of hip flexion, every 10th step of the trial.

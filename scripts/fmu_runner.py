@@ -27,7 +27,10 @@ class LegFMU:
     """One instance of the FMU, initialised and ready for doStep."""
 
     def __init__(self, path=DEFAULT_FMU, instance: str = "leg", derivatives: int = 0,
-                 start_time: float = 0.0, initial_inputs: dict | None = None):
+                 start_time: float = 0.0, initial_inputs: dict | None = None,
+                 integers: dict | None = None, parameters: dict | None = None):
+        """``integers``: Integer parameters (e.g. ``{"tendon": 1, "fatigue_model": 1}``),
+        ``parameters``: Real parameters, both set before fmi2ExitInitializationMode."""
         self.path = str(path)
         self.md = read_model_description(self.path)
         self.unzip = extract(self.path)
@@ -44,6 +47,11 @@ class LegFMU:
         self.fmu.enterInitializationMode()
         if "derivatives" in self.vr:
             self.fmu.setInteger([self.vr["derivatives"]], [int(derivatives)])
+        if integers:
+            names = list(integers)
+            self.fmu.setInteger(self.refs(names), [int(integers[n]) for n in names])
+        if parameters:
+            self.set(parameters)
         if initial_inputs:
             self.set(initial_inputs)
         self.fmu.exitInitializationMode()
@@ -62,6 +70,9 @@ class LegFMU:
 
     def get(self, names) -> list[float]:
         return self.fmu.getReal(self.refs(names))
+
+    def get_bool(self, names) -> list[bool]:
+        return [bool(v) for v in self.fmu.getBoolean(self.refs(names))]
 
     def step(self, t: float, dt: float):
         status = self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=dt)

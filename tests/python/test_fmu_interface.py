@@ -79,7 +79,13 @@ def test_co_simulation_fmu_named_myofmu(md):
 
 def test_inputs_are_the_public_interface(md):
     inputs = {v.name: v for v in md.modelVariables if v.causality == "input"}
-    assert set(inputs) == set(cm.input_names())
+    motion = set(cm.input_names())
+    assert motion <= set(inputs)
+    # Besides the motion and foot load: the capacity and exertion task inputs.
+    task = set(inputs) - motion
+    assert task and all(n.startswith("task.") for n in task), sorted(task)[:8]
+    assert {"task.hip_axis.z", "task.foot_direction.y", "task.exertion.hip_flexion_r",
+            "task.torque_ratio.knee_angle_r", "task.qdd_ratio.ankle_angle_r"} <= task
     assert all(v.type == "Real" for v in inputs.values())
 
 

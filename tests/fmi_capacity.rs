@@ -6,7 +6,7 @@ mod common;
 mod fmi_support;
 
 use fmi_support::*;
-use fmi_sys::fmi2::{fmi2Boolean, fmi2FMUstate};
+use fmi_sys::fmi2::fmi2FMUstate;
 use myofmu::fmi::exports::*;
 use myofmu::model::{ExternalLoad, Model, Workspace, PELVIS_DOF};
 
@@ -19,28 +19,6 @@ const LEG: [&str; 7] = [
     "subtalar_angle_r",
     "mtp_angle_r",
 ];
-
-fn get_bool(f: &Fmu, name: &str) -> bool {
-    let r = vr(name);
-    let mut v: fmi2Boolean = -1;
-    assert_eq!(unsafe { fmi2GetBoolean(f.c, &r, 1, &mut v) }, OK);
-    v != 0
-}
-
-fn get(f: &Fmu, name: &str) -> f64 {
-    let (s, v) = f.get_real(&[vr(name)]);
-    assert_eq!(s, OK, "{name}: {:?}", f.messages());
-    v[0]
-}
-
-fn set(f: &Fmu, name: &str, x: f64) {
-    assert_eq!(
-        f.set_real(&[vr(name)], &[x]),
-        OK,
-        "{name}: {:?}",
-        f.messages()
-    );
-}
 
 /// fmi2ExitInitializationMode, which evaluates: a warning (an infeasible ratio LP at an
 /// extreme posture, a singular foot LP) is allowed.
@@ -59,7 +37,7 @@ fn at_posture(leg: &[f64], tendon: i32, mode: i32) -> Fmu {
     );
     f.setup(0.0);
     for (c, v) in LEG.iter().zip(leg) {
-        set(&f, &format!("q.{c}"), *v);
+        f.set(&format!("q.{c}"), *v);
     }
     exit_init(&f);
     f
@@ -82,7 +60,7 @@ fn static_max_torques_and_bounds_match_opensim() {
         let f = at_posture(&leg, 1, 0);
         for c in LEG {
             for (out, col) in [("tau_max", "max"), ("tau_min", "min")] {
-                let ours = get(&f, &format!("{out}.{c}"));
+                let ours = f.real(&format!("{out}.{c}"));
                 let theirs = torques.f(k, &format!("{col}_{c}"));
                 let err = (ours - theirs).abs();
                 assert!(
@@ -96,7 +74,7 @@ fn static_max_torques_and_bounds_match_opensim() {
         // enters every tau_min / tau_max above.
         while row < bounds.rows.len() && bounds.f(row, "posture") as usize == k {
             let name = bounds.s(row, "muscle");
-            let ours = get(&f, &format!("muscle.{name}.fmax"));
+            let ours = f.real(&format!("muscle.{name}.fmax"));
             let theirs = bounds.f(row, "fmax");
             let err = (ours - theirs).abs();
             assert!(
@@ -139,19 +117,17 @@ fn outputs_equal_the_library_in_both_modes() {
         inputs.acceleration_ratio = vec![1.0, 0.0, 0.0, -1.0, 0.5, 0.0, 0.0];
         inputs.hip_axis = [0.3, 0.1, 1.0];
         for (l, c) in model.leg_coordinates().iter().enumerate() {
-            set(
-                &f,
+            f.set(
                 &format!("task.torque_ratio.{}", c.name),
                 inputs.torque_ratio[l],
             );
-            set(
-                &f,
+            f.set(
                 &format!("task.qdd_ratio.{}", c.name),
                 inputs.acceleration_ratio[l],
             );
         }
         for (k, a) in ["x", "y", "z"].iter().enumerate() {
-            set(&f, &format!("task.hip_axis.{a}"), inputs.hip_axis[k]);
+            f.set(&format!("task.hip_axis.{a}"), inputs.hip_axis[k]);
         }
         let so_settings = SoSettings {
             reserve_tolerance: 1e6,
@@ -193,7 +169,7 @@ fn outputs_equal_the_library_in_both_modes() {
                     ("qdd_max", cws.out.qdd_max[l]),
                     ("qdd_min", cws.out.qdd_min[l]),
                 ] {
-                    let ours = get(&f, &format!("{name}.{}", c.name));
+                    let ours = f.real(&format!("{name}.{}", c.name));
                     assert!(
                         (ours - lib).abs() <= 1e-6 * (1.0 + lib.abs()),
                         "mode {mode} t {t} {name}.{}: FMU {ours} library {lib}",
@@ -208,13 +184,13 @@ fn outputs_equal_the_library_in_both_modes() {
                 ("foot.max_force", cws.out.foot_max_force),
                 ("foot.max_acceleration", cws.out.foot_max_acceleration),
             ] {
-                let ours = get(&f, name);
+                let ours = f.real(name);
                 assert!(
                     (ours - lib).abs() <= 1e-6 * (1.0 + lib.abs()),
                     "mode {mode} t {t} {name}: FMU {ours} library {lib}"
                 );
             }
-            assert_eq!(get_bool(&f, "capacity.feasible"), cws.out.capacity_feasible);
+            assert_eq!(f.boolean("capacity.feasible"), cws.out.capacity_feasible);
         }
     }
 }
@@ -235,13 +211,13 @@ fn flexing_hip_loses_flexion_capacity() {
             // A ramp at `speed` through 0.3 rad (q only; derivatives = 1 estimates qd).
             for k in 0..=10 {
                 let t = k as f64 * h;
-                set(&f, "q.hip_flexion_r", 0.3 + speed * (t - 0.1));
-                set(&f, "q.knee_angle_r", -0.5);
+                f.set("q.hip_flexion_r", 0.3 + speed * (t - 0.1));
+                f.set("q.knee_angle_r", -0.5);
                 assert!(f.do_step(t, h) <= WARNING, "{:?}", f.messages());
             }
             (
-                get(&f, "tau_max.hip_flexion_r"),
-                get(&f, "tau_min.hip_flexion_r"),
+                f.real("tau_max.hip_flexion_r"),
+                f.real("tau_min.hip_flexion_r"),
             )
         };
         let (flex0, ext0) = run(0.0);
@@ -263,14 +239,14 @@ fn infeasible_lps_give_zero_a_flag_and_one_warning() {
     // Far more hip acceleration than the muscles can give: with the others held at their
     // inverse-dynamics torques (mode 1), the torque LPs of the other coordinates have no
     // solution.
-    set(&f, "qdd.hip_flexion_r", 3e3);
-    assert!(!get_bool(&f, "capacity.feasible"));
+    f.set("qdd.hip_flexion_r", 3e3);
+    assert!(!f.boolean("capacity.feasible"));
     for k in 0..3 {
         let t = k as f64 * 0.01;
         let s = f.do_step(t, 0.01);
         assert!(s <= WARNING, "{:?}", f.messages());
-        assert!(!get_bool(&f, "capacity.feasible"));
-        let v = get(&f, "tau_max.knee_angle_r");
+        assert!(!f.boolean("capacity.feasible"));
+        let v = f.real("tau_max.knee_angle_r");
         assert_eq!(v, 0.0);
     }
     let outs = f.outputs();
@@ -287,9 +263,9 @@ fn infeasible_lps_give_zero_a_flag_and_one_warning() {
         warnings[0]
     );
     // Back to a feasible motion: the flag clears.
-    set(&f, "qdd.hip_flexion_r", 0.0);
+    f.set("qdd.hip_flexion_r", 0.0);
     assert_eq!(f.do_step(0.03, 0.01), OK);
-    assert!(get_bool(&f, "capacity.feasible"));
+    assert!(f.boolean("capacity.feasible"));
 }
 
 #[test]
@@ -313,17 +289,17 @@ fn straight_leg_foot_force_is_capped_flagged_and_warned_once() {
     let f = Fmu::new("sing");
     f.setup(0.0);
     for (k, a) in ["x", "y", "z"].iter().enumerate() {
-        set(&f, &format!("task.foot_point.{a}"), local[k]);
+        f.set(&format!("task.foot_point.{a}"), local[k]);
     }
     exit_init(&f);
     for (k, a) in ["x", "y", "z"].iter().enumerate() {
-        set(&f, &format!("task.foot_direction.{a}"), d[k]);
+        f.set(&format!("task.foot_direction.{a}"), d[k]);
     }
     for k in 0..3 {
         assert!(f.do_step(k as f64 * 0.01, 0.01) <= WARNING);
-        let v = get(&f, "foot.max_force");
+        let v = f.real("foot.max_force");
         assert!(v.is_finite() && v <= 1e4, "{v}");
-        assert!(get_bool(&f, "foot.singular"));
+        assert!(f.boolean("foot.singular"));
     }
     let n = f
         .messages()
@@ -349,12 +325,12 @@ fn state_rollback_replays_capacity_bit_for_bit() {
     let step = |k: usize| -> Vec<u64> {
         let t = k as f64 * h;
         let (a, w) = (0.3, 2.0);
-        set(&f, "q.hip_flexion_r", 0.3 + a * (w * t).sin());
-        set(&f, "qd.hip_flexion_r", a * w * (w * t).cos());
-        set(&f, "qdd.hip_flexion_r", -a * w * w * (w * t).sin());
-        set(&f, "q.knee_angle_r", -0.6);
+        f.set("q.hip_flexion_r", 0.3 + a * (w * t).sin());
+        f.set("qd.hip_flexion_r", a * w * (w * t).cos());
+        f.set("qdd.hip_flexion_r", -a * w * w * (w * t).sin());
+        f.set("q.knee_angle_r", -0.6);
         assert_eq!(f.do_step(t, h), OK, "{:?}", f.messages());
-        assert!(get_bool(&f, "capacity.feasible"));
+        assert!(f.boolean("capacity.feasible"));
         bits(&f.outputs())
     };
     for k in 0..5 {

@@ -9,21 +9,6 @@ use fmi_sys::fmi2::fmi2FMUstate;
 use myofmu::fatigue::{Fatigue, FatigueModel};
 use myofmu::fmi::exports::*;
 
-fn get(f: &Fmu, name: &str) -> f64 {
-    let (s, v) = f.get_real(&[vr(name)]);
-    assert_eq!(s, OK, "{name}: {:?}", f.messages());
-    v[0]
-}
-
-fn set(f: &Fmu, name: &str, x: f64) {
-    assert_eq!(
-        f.set_real(&[vr(name)], &[x]),
-        OK,
-        "{name}: {:?}",
-        f.messages()
-    );
-}
-
 fn muscles() -> Vec<String> {
     spec().muscles.clone()
 }
@@ -36,7 +21,7 @@ fn holding(model: i32) -> Fmu {
         OK
     );
     f.init(0.0);
-    set(&f, "task.exertion.hip_flexion_r", 1.0);
+    f.set("task.exertion.hip_flexion_r", 1.0);
     f
 }
 
@@ -47,7 +32,7 @@ fn run(f: &Fmu, h: f64, t_end: f64, mut each: impl FnMut(f64, &Fmu)) {
     for k in 0..n {
         let t = k as f64 * h;
         assert_eq!(f.do_step(t, h), OK, "{:?}", f.messages());
-        set(f, "task.exertion.hip_flexion_r", 1.0);
+        f.set("task.exertion.hip_flexion_r", 1.0);
         each((k + 1) as f64 * h, f);
     }
 }
@@ -56,12 +41,12 @@ fn run(f: &Fmu, h: f64, t_end: f64, mut each: impl FnMut(f64, &Fmu)) {
 fn holding_maximal_hip_flexion_lowers_tau_max_monotonically() {
     for model in [1, 2] {
         let f = holding(model);
-        let tau0 = get(&f, "tau_max.hip_flexion_r");
-        let fmax0 = get(&f, "muscle.iliacus_r.fmax");
+        let tau0 = f.real("tau_max.hip_flexion_r");
+        let fmax0 = f.real("muscle.iliacus_r.fmax");
         let mut last = tau0;
         let mut at = vec![(0.0, tau0)];
         run(&f, 0.1, 60.0, |t, f| {
-            let v = get(f, "tau_max.hip_flexion_r");
+            let v = f.real("tau_max.hip_flexion_r");
             assert!(
                 v <= last + 1e-9,
                 "model {model}: rose at t = {t}: {last} -> {v}"
@@ -74,8 +59,8 @@ fn holding_maximal_hip_flexion_lowers_tau_max_monotonically() {
         assert!(last < 0.9 * tau0, "model {model}: {tau0} -> {last}");
         // The agonist's fmax shrinks by exactly its remaining capacity (rigid tendon: active
         // force only, no passive force in fmax).
-        let c = get(&f, "muscle.iliacus_r.fatigue");
-        let fmax = get(&f, "muscle.iliacus_r.fmax");
+        let c = f.real("muscle.iliacus_r.fatigue");
+        let fmax = f.real("muscle.iliacus_r.fmax");
         assert!(c < 0.95, "model {model}: iliacus capacity {c}");
         assert!(
             (fmax - c * fmax0).abs() <= 1e-9 * fmax0,
@@ -86,8 +71,8 @@ fn holding_maximal_hip_flexion_lowers_tau_max_monotonically() {
         // still drives MA to 0.01 and tires them a little (0.4% in 60 s).
         let mut antagonists = 0;
         for m in muscles() {
-            if get(&f, &format!("muscle.{m}.moment_arm.hip_flexion_r")) < 0.0 {
-                let c = get(&f, &format!("muscle.{m}.fatigue"));
+            if f.real(&format!("muscle.{m}.moment_arm.hip_flexion_r")) < 0.0 {
+                let c = f.real(&format!("muscle.{m}.fatigue"));
                 assert!(c > 0.99, "model {model}: antagonist {m} at {c}");
                 if model == 1 {
                     assert_eq!(c, 1.0, "antagonist {m}");
@@ -122,8 +107,8 @@ fn giat_outputs_follow_the_library_model() {
         lib.advance(0.5, &drive, &mut cap).unwrap();
         if [10.0, 30.0, 60.0].iter().any(|x| (t - x).abs() < 1e-9) {
             let (ph, c) = (
-                get(f, "muscle.iliacus_r.ph"),
-                get(f, "muscle.iliacus_r.fatigue"),
+                f.real("muscle.iliacus_r.ph"),
+                f.real("muscle.iliacus_r.fatigue"),
             );
             assert!((ph - lib.ph()[i]).abs() < 1e-12, "t {t}: pH {ph}");
             assert!((c - cap[i]).abs() < 1e-12, "t {t}: capacity {c}");
@@ -143,10 +128,10 @@ fn fatigue_at_60_s_does_not_depend_on_the_step_size() {
             run(&f, h, 60.0, |_, _| {});
             let mut v = Vec::new();
             for m in &names {
-                v.push(get(&f, &format!("muscle.{m}.fatigue")));
-                v.push(get(&f, &format!("muscle.{m}.ph")));
+                v.push(f.real(&format!("muscle.{m}.fatigue")));
+                v.push(f.real(&format!("muscle.{m}.ph")));
             }
-            v.push(get(&f, "tau_max.hip_flexion_r"));
+            v.push(f.real("tau_max.hip_flexion_r"));
             finals.push((h, v));
         }
         let base = &finals[0].1;
@@ -168,19 +153,19 @@ fn fatigue_at_60_s_does_not_depend_on_the_step_size() {
 #[test]
 fn group_strength_scales_the_group() {
     let f = Fmu::new("weak");
-    set(&f, "strength_scale.hip_flexors", 0.5);
+    f.set("strength_scale.hip_flexors", 0.5);
     f.init(0.0);
     let weak = (
-        get(&f, "muscle.iliacus_r.fmax"),
-        get(&f, "tau_max.hip_flexion_r"),
-        get(&f, "muscle.glut_max1_r.fmax"),
+        f.real("muscle.iliacus_r.fmax"),
+        f.real("tau_max.hip_flexion_r"),
+        f.real("muscle.glut_max1_r.fmax"),
     );
     let g = Fmu::new("fresh");
     g.init(0.0);
     let fresh = (
-        get(&g, "muscle.iliacus_r.fmax"),
-        get(&g, "tau_max.hip_flexion_r"),
-        get(&g, "muscle.glut_max1_r.fmax"),
+        g.real("muscle.iliacus_r.fmax"),
+        g.real("tau_max.hip_flexion_r"),
+        g.real("muscle.glut_max1_r.fmax"),
     );
     assert!((weak.0 - 0.5 * fresh.0).abs() < 1e-9 * fresh.0);
     assert!(weak.1 < 0.9 * fresh.1, "{weak:?} {fresh:?}");
@@ -200,7 +185,7 @@ fn rollback_replays_fatigue_bit_for_bit_and_reset_restores_rest() {
                 .map(|k| {
                     let t = k as f64 * 0.1;
                     assert_eq!(f.do_step(t, 0.1), OK);
-                    set(f, "task.exertion.hip_flexion_r", 1.0);
+                    f.set("task.exertion.hip_flexion_r", 1.0);
                     bits(&f.outputs())
                 })
                 .collect()
@@ -233,7 +218,7 @@ fn rollback_replays_fatigue_bit_for_bit_and_reset_restores_rest() {
             fmi2FreeFMUstate(g.c, &mut back);
         }
         // Reset: every muscle fresh again.
-        assert!(get(&f, "muscle.iliacus_r.fatigue") < 1.0);
+        assert!(f.real("muscle.iliacus_r.fatigue") < 1.0);
         assert_eq!(unsafe { fmi2Reset(f.c) }, OK);
         assert_eq!(
             f.set_integer(&[vr("fatigue_model"), vr("exertion")], &[model, 1]),
@@ -241,7 +226,7 @@ fn rollback_replays_fatigue_bit_for_bit_and_reset_restores_rest() {
         );
         f.init(0.0);
         for m in muscles() {
-            assert_eq!(get(&f, &format!("muscle.{m}.fatigue")), 1.0, "{m}");
+            assert_eq!(f.real(&format!("muscle.{m}.fatigue")), 1.0, "{m}");
         }
     }
 }
@@ -255,14 +240,14 @@ fn three_compartment_rates_are_per_muscle_parameters() {
         OK
     );
     f.setup(0.0);
-    assert_eq!(get(&f, "muscle.iliacus_r.fatigue_rate"), 0.0097);
-    assert_eq!(get(&f, "muscle.vas_lat_r.fatigue_rate"), 0.015);
-    assert_eq!(get(&f, "muscle.soleus_r.recovery_rate"), 0.00058);
-    assert_eq!(get(&f, "muscle.psoas_r.rest_multiplier"), 15.0);
-    set(&f, "muscle.iliacus_r.fatigue_rate", 0.0);
+    assert_eq!(f.real("muscle.iliacus_r.fatigue_rate"), 0.0097);
+    assert_eq!(f.real("muscle.vas_lat_r.fatigue_rate"), 0.015);
+    assert_eq!(f.real("muscle.soleus_r.recovery_rate"), 0.00058);
+    assert_eq!(f.real("muscle.psoas_r.rest_multiplier"), 15.0);
+    f.set("muscle.iliacus_r.fatigue_rate", 0.0);
     f.exit_init();
-    set(&f, "task.exertion.hip_flexion_r", 1.0);
+    f.set("task.exertion.hip_flexion_r", 1.0);
     run(&f, 0.1, 20.0, |_, _| {});
-    assert_eq!(get(&f, "muscle.iliacus_r.fatigue"), 1.0);
-    assert!(get(&f, "muscle.psoas_r.fatigue") < 0.95);
+    assert_eq!(f.real("muscle.iliacus_r.fatigue"), 1.0);
+    assert!(f.real("muscle.psoas_r.fatigue") < 0.95);
 }

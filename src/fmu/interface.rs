@@ -544,7 +544,8 @@ pub fn variables(spec: &Spec) -> Vec<Variable> {
     t.0
 }
 
-fn int_param(t: &mut Table, name: &str, role: Role, start: f64, max: f64, d: &str) {
+#[allow(clippy::too_many_arguments)]
+fn int_param(t: &mut Table, name: &str, role: Role, start: f64, min: f64, max: f64, d: &str) {
     t.push(Variable {
         name: name.into(),
         vr: 0,
@@ -553,7 +554,7 @@ fn int_param(t: &mut Table, name: &str, role: Role, start: f64, max: f64, d: &st
         variability: Variability::Fixed,
         ty: Type::Integer,
         start: Some(start),
-        min: 0.0,
+        min,
         max,
         unit: None,
         description: d.into(),
@@ -624,6 +625,7 @@ fn capacity_variables(t: &mut Table, spec: &Spec) {
         t,
         "capacity_mode",
         Role::CapacityMode,
+        0.0,
         0.0,
         1.0,
         CAPACITY_MODE_DESCRIPTION,
@@ -711,6 +713,7 @@ fn fatigue_variables(t: &mut Table, spec: &Spec) {
         "fatigue_model",
         Role::FatigueModel,
         0.0,
+        0.0,
         2.0,
         FATIGUE_MODEL_DESCRIPTION,
     );
@@ -720,6 +723,7 @@ fn fatigue_variables(t: &mut Table, spec: &Spec) {
         t,
         "exertion",
         Role::Exertion,
+        0.0,
         0.0,
         1.0,
         EXERTION_DESCRIPTION,
@@ -772,22 +776,6 @@ fn fatigue_variables(t: &mut Table, spec: &Spec) {
 /// reactions), after the model-core variables so their value references stay put.
 fn static_optimization_variables(t: &mut Table, spec: &Spec) {
     let axis = ["x", "y", "z"];
-    let int_param = |t: &mut Table, name: &str, role, start: f64, min: f64, max: f64, d: &str| {
-        t.push(Variable {
-            name: name.into(),
-            vr: 0,
-            role,
-            causality: Causality::Parameter,
-            variability: Variability::Fixed,
-            ty: Type::Integer,
-            start: Some(start),
-            min,
-            max,
-            unit: None,
-            description: d.into(),
-            warn_range: None,
-        });
-    };
     int_param(
         t,
         "criterion",
@@ -798,34 +786,11 @@ fn static_optimization_variables(t: &mut Table, spec: &Spec) {
         CRITERION_DESCRIPTION,
     );
     int_param(t, "tendon", Role::Tendon, 0.0, 0.0, 1.0, TENDON_DESCRIPTION);
-    let real_param = |t: &mut Table,
-                      name: &str,
-                      role,
-                      start: f64,
-                      min: f64,
-                      max: f64,
-                      unit: Option<&'static str>,
-                      d: &str| {
-        t.push(Variable {
-            name: name.into(),
-            vr: 0,
-            role,
-            causality: Causality::Parameter,
-            variability: Variability::Fixed,
-            ty: Type::Real,
-            start: Some(start),
-            min,
-            max,
-            unit,
-            description: d.into(),
-            warn_range: None,
-        });
-    };
-    real_param(t, "activation_exponent", Role::ActivationExponent, 2.0, 1.01, 10.0, Some("1"),
+    real_param(t, "activation_exponent", Role::ActivationExponent, 2.0, 1.01, 10.0, "1",
         "Exponent p of criteria 5 and 6 (sum of activation^p); 2 is OpenSim's StaticOptimization default");
-    real_param(t, "specific_tension", Role::SpecificTension, 25e4, 1e3, 1e7, Some("Pa"),
+    real_param(t, "specific_tension", Role::SpecificTension, 25e4, 1e3, 1e7, "Pa",
         "Specific tension for criterion 3, A = max_isometric_force / specific_tension (Pa); 25 N/cm^2 as in Komura et al. 1999");
-    real_param(t, "reserve_torque", Role::ReserveTorque, 1.0, 1e-6, 1e6, Some("N.m"),
+    real_param(t, "reserve_torque", Role::ReserveTorque, 1.0, 1e-6, 1e6, "N.m",
         "Optimal torque of the reserve actuator at each leg coordinate (N.m): reserves cost like the most expensive muscle at full activation when they give this torque");
     real_param(
         t,
@@ -834,7 +799,7 @@ fn static_optimization_variables(t: &mut Table, spec: &Spec) {
         1.0,
         0.0,
         1e6,
-        Some("N.m"),
+        "N.m",
         "feasible is true while every reserve carries less than this (N.m)",
     );
     for (m, name) in spec.muscles.iter().enumerate() {
@@ -845,7 +810,7 @@ fn static_optimization_variables(t: &mut Table, spec: &Spec) {
             1.0,
             0.0,
             10.0,
-            Some("1"),
+            "1",
             &format!("Strength scale of {name} (training, weakness): multiplies its maximum isometric force, so its force bounds and fmax"),
         );
     }

@@ -207,6 +207,31 @@ impl Fmu {
         v
     }
 
+    /// One Real variable by name (asserts fmi2OK).
+    pub fn real(&self, name: &str) -> f64 {
+        let (s, v) = self.get_real(&[vr(name)]);
+        assert_eq!(s, OK, "{name}: {:?}", self.messages());
+        v[0]
+    }
+
+    /// Sets one Real variable by name (asserts fmi2OK).
+    pub fn set(&self, name: &str, x: f64) {
+        assert_eq!(
+            self.set_real(&[vr(name)], &[x]),
+            OK,
+            "{name}: {:?}",
+            self.messages()
+        );
+    }
+
+    /// One Boolean variable by name (asserts fmi2OK).
+    pub fn boolean(&self, name: &str) -> bool {
+        let r = vr(name);
+        let mut v: fmi_sys::fmi2::fmi2Boolean = -1;
+        assert_eq!(unsafe { fmi2GetBoolean(self.c, &r, 1, &mut v) }, OK);
+        v != 0
+    }
+
     pub fn set_integer(&self, vrs: &[u32], values: &[i32]) -> fmi2Status {
         unsafe { fmi2SetInteger(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
     }

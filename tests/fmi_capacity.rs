@@ -8,7 +8,7 @@ mod fmi_support;
 use fmi_support::*;
 use fmi_sys::fmi2::fmi2FMUstate;
 use myofmu::fmi::exports::*;
-use myofmu::model::{ExternalLoad, Model, Workspace, PELVIS_DOF};
+use myofmu::model::{ExternalLoad, Model, Workspace};
 
 const LEG: [&str; 7] = [
     "hip_flexion_r",
@@ -307,7 +307,6 @@ fn straight_leg_foot_force_is_capped_flagged_and_warned_once() {
         .filter(|m| m.text.contains("singular posture"))
         .count();
     assert_eq!(n, 1, "{:?}", f.messages());
-    let _ = PELVIS_DOF;
 }
 
 /// Rolling back to an FMU state replays the capacity outputs bit for bit in mode 1, whose

@@ -849,20 +849,12 @@ fn static_optimization_variables(t: &mut Table, spec: &Spec) {
             ),
         );
     }
-    t.push(Variable {
-        name: "feasible".into(),
-        vr: 0,
-        role: Role::Feasible,
-        causality: Causality::Output,
-        variability: Variability::Discrete,
-        ty: Type::Boolean,
-        start: None,
-        min: 0.0,
-        max: 1.0,
-        unit: None,
-        description: "True while every reserve stays below reserve_tolerance: the muscles alone can produce the motion".into(),
-        warn_range: None,
-    });
+    bool_output(
+        t,
+        "feasible",
+        Role::Feasible,
+        "True while every reserve stays below reserve_tolerance: the muscles alone can produce the motion",
+    );
     for (j, jn) in spec.joints.iter().enumerate() {
         for (k, a) in axis.iter().enumerate() {
             t.output(format!("reaction.{jn}.force.{a}"), Role::ReactionForce { joint: j, k }, bounds::FORCE, "N",

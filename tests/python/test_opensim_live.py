@@ -65,7 +65,7 @@ def test_clutch_geometry_against_opensim(fmu_path, clutch_motion_table, generic_
         arms = {n for n in leg.outputs if ".moment_arm." in n}
         worst = (0.0, None)
         for k, i in enumerate(rows):
-            values = {n: clutch_motion_table[n][i] for n in leg.inputs}
+            values = {n: clutch_motion_table[n][i] for n in cm.input_names()}
             leg.set(values)
             leg.step(0.001 * k, 0.001)
             ref = leg_osim.geometry({c: clutch_motion_table[f"q.{c}"][i] for c in cm.COORDS})

@@ -76,7 +76,7 @@ def geometry_comparison(fmu_path):
         muscles = sorted({n.split(".")[1] for n in leg.outputs if n.startswith("muscle.")})
         arms = {n for n in leg.outputs if ".moment_arm." in n}
         names = [f"muscle.{m}.length" for m in muscles] + sorted(arms)
-        zero = {n: 0.0 for n in leg.inputs}
+        zero = {n: 0.0 for n in cm.input_names()}   # the motion inputs; task.* keep their starts
         t = 0.0
         got = {}
         for k in sorted(postures):

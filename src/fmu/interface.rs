@@ -666,7 +666,7 @@ fn capacity_variables(t: &mut Table, spec: &Spec) {
         "Largest N with leg generalized forces N n, n = task.torque_ratio normalised (N.m), Komura eq. 24-27".into());
     for (l, c) in leg.iter().enumerate() {
         t.output(format!("qdd_max.{}", c.name), Role::QddMax(l), bounds::ANGULAR_ACCELERATION, "rad/s2",
-            format!("Largest angular acceleration of {} in its positive sense (rad/s2) from this step's posture and speeds, the foot free (Komura eq. 28-29)", c.name));
+            format!("Largest angular acceleration of {} in its positive sense (rad/s2) at this step's posture, speeds, gravity and foot.* load (Komura eq. 28-29)", c.name));
         t.output(
             format!("qdd_min.{}", c.name),
             Role::QddMin(l),

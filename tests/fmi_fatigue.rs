@@ -251,3 +251,51 @@ fn three_compartment_rates_are_per_muscle_parameters() {
     assert_eq!(f.real("muscle.iliacus_r.fatigue"), 1.0);
     assert!(f.real("muscle.psoas_r.fatigue") < 0.95);
 }
+
+#[test]
+fn task_activations_drive_the_three_compartment_model_as_fresh_fractions() {
+    // exertion 0: a held posture under a foot load, the static-optimisation activations
+    // drive fatigue. The library model, fed the FMU's activation outputs of each step with
+    // the target load a x (1 - MF) (activations are fractions of the fatigued maximum),
+    // must give the FMU's fatigue outputs.
+    let names = muscles();
+    let f = Fmu::new("task");
+    assert_eq!(f.set_integer(&[vr("fatigue_model")], &[2]), OK);
+    f.init(0.0);
+    let mut lib = Fatigue::new(&names, FatigueModel::ThreeCompartment).unwrap();
+    lib.set_drive_basis(myofmu::fatigue::DriveBasis::Remaining);
+    let mut cap = vec![0.0; names.len()];
+    let act: Vec<u32> = names
+        .iter()
+        .map(|m| vr(&format!("muscle.{m}.activation")))
+        .collect();
+    let fat: Vec<u32> = names
+        .iter()
+        .map(|m| vr(&format!("muscle.{m}.fatigue")))
+        .collect();
+    let h = 0.05;
+    for k in 0..200 {
+        // Knee flexed, a 400 N push on the foot: the knee extensors work hard.
+        f.set("q.knee_angle_r", -0.8);
+        f.set("q.hip_flexion_r", 0.6);
+        f.set("foot.force.x", -400.0);
+        let (_, a) = f.get_real(&act);
+        let (_, c) = f.get_real(&fat);
+        let worst = c
+            .iter()
+            .zip(&cap)
+            .map(|(x, y)| {
+                if k == 0 {
+                    (x - 1.0).abs()
+                } else {
+                    (x - y).abs()
+                }
+            })
+            .fold(0.0f64, f64::max);
+        assert!(worst < 1e-12, "step {k}: {worst}");
+        assert!(f.do_step(k as f64 * h, h) <= WARNING);
+        lib.advance(h, &a, &mut cap).unwrap();
+    }
+    let vas = names.iter().position(|m| m == "vas_int_r").unwrap();
+    assert!(cap[vas] < 0.99, "vas_int_r capacity {}", cap[vas]);
+}

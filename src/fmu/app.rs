@@ -13,7 +13,7 @@ use crate::capacity::simplex::Basis;
 use crate::capacity::{
     Capacity, CapacityInputs, CapacityMode, CapacitySettings, CapacityWorkspace, Slot,
 };
-use crate::fatigue::{Fatigue, FatigueModel, MuscleGroup};
+use crate::fatigue::{DriveBasis, Fatigue, FatigueModel, MuscleGroup};
 use crate::fmi::{Logger, Phase, Slave, Status};
 use crate::model::{ExternalLoad, Model, Workspace, PELVIS_DOF};
 
@@ -940,6 +940,14 @@ impl LegApp {
     fn configure_fatigue(&mut self) {
         let model = FatigueModel::from_index(self.st.fatigue_model as i64).unwrap_or_default();
         self.fatigue.set_model(model);
+        // The three-compartment target load is a fraction of the fresh maximum: the SO's
+        // activations are fractions of the fatigued one (their bounds carry the capacity), a
+        // maximal effort e is e of the fresh maximum.
+        self.fatigue.set_drive_basis(if self.st.exertion == 0 {
+            DriveBasis::Remaining
+        } else {
+            DriveBasis::Fresh
+        });
         // In range: the parameters' bounds are the model's.
         let _ = self
             .fatigue

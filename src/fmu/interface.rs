@@ -704,7 +704,9 @@ pub const EXERTION_DESCRIPTION: &str =
     "What drives fatigue over each step: 0 the static-optimisation \
 activations of the task; 1 maximal effort at the coordinate with the largest |task.exertion.*| in \
 its sign's sense, with that magnitude: the muscles take the activations of that coordinate's \
-maximal-torque LP (tau_max or tau_min, capacity_mode rule) times the magnitude";
+maximal-torque LP (tau_max or tau_min, capacity_mode rule) times the magnitude. The \
+three-compartment target load is the drive as a fraction of the fresh maximum: activation times \
+remaining capacity under 0, the effort under 1";
 
 /// Parameters, the exertion input and outputs of muscle fatigue.
 fn fatigue_variables(t: &mut Table, spec: &Spec) {

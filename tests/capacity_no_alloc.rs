@@ -7,24 +7,8 @@ use myofmu::capacity::{
     Capacity, CapacityInputs, CapacityMode, CapacitySettings, FiberVelocityScheme,
 };
 use myofmu::model::{ExternalLoad, Model, Workspace};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+mod alloc_counter;
+use alloc_counter::allocations;
 
 #[test]
 fn compute_allocates_nothing_and_stays_finite() {
@@ -47,16 +31,16 @@ fn compute_allocates_nothing_and_stays_finite() {
         &mut cws,
     );
     cap.compute(&model, &ws, &load, &inputs, &settings, &qdd, &mut cws);
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = allocations();
     cap.muscle_bounds(
         &ws,
         FiberVelocityScheme::RigidTendonSplit,
         &strength,
         &mut cws,
     );
-    let mid = ALLOCS.load(Ordering::SeqCst);
+    let mid = allocations();
     cap.compute(&model, &ws, &load, &inputs, &settings, &qdd, &mut cws);
-    assert_eq!(ALLOCS.load(Ordering::SeqCst), mid, "compute allocated");
+    assert_eq!(allocations(), mid, "compute allocated");
     assert_eq!(mid, before, "muscle bounds allocated");
     // Straight knee: the foot force along the leg is (nearly) singular.
     let mut singular = 0;
@@ -91,6 +75,6 @@ fn compute_allocates_nothing_and_stays_finite() {
         assert!(o.foot_max_force.abs() <= settings.foot_force_cap);
         singular += o.foot_singular as usize;
     }
-    assert_eq!(ALLOCS.load(Ordering::SeqCst), before, "compute allocated");
+    assert_eq!(allocations(), before, "compute allocated");
     eprintln!("straight leg: foot force capped (singular) in {singular} of 64 directions");
 }

@@ -1,23 +1,7 @@
 //! `Fatigue::advance` allocates nothing (a counting allocator), for both models.
 use myofmu::fatigue::{Fatigue, FatigueModel, MuscleGroup};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+mod alloc_counter;
+use alloc_counter::allocations;
 
 #[test]
 fn advance_allocates_nothing() {
@@ -28,14 +12,14 @@ fn advance_allocates_nothing() {
     for model in [FatigueModel::GiatPh, FatigueModel::ThreeCompartment] {
         let mut f = Fatigue::with_groups(&groups, model);
         let saved = f.state().to_vec();
-        let before = ALLOCS.load(Ordering::SeqCst);
+        let before = allocations();
         for _ in 0..100 {
             f.advance(0.01, &drive, &mut cap).unwrap();
             f.force_scale_into(&mut out);
         }
         f.set_state(&saved).unwrap();
         f.reset();
-        let n = ALLOCS.load(Ordering::SeqCst) - before;
+        let n = allocations() - before;
         assert_eq!(n, 0, "{model:?}: {n} allocations in 100 steps");
     }
 }

@@ -2,29 +2,9 @@
 //! a global allocator (per thread, so other tests' threads do not count).
 mod fmi_support;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
+mod alloc_counter;
+use alloc_counter::allocations;
 use fmi_support::*;
-
-struct Counting;
-
-thread_local! {
-    static COUNT: Cell<Option<usize>> = const { Cell::new(None) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let _ = COUNT.try_with(|c| c.set(c.get().map(|n| n + 1)));
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-}
-
-#[global_allocator]
-static A: Counting = Counting;
 
 #[test]
 fn stepping_allocates_nothing() {
@@ -37,7 +17,7 @@ fn stepping_allocates_nothing() {
         let steps: Vec<_> = (0..20)
             .map(|k| (k as f64 * 0.01, inputs_at(k as f64 * 0.01)))
             .collect();
-        COUNT.with(|c| c.set(Some(0)));
+        let before = allocations();
         for (t, (vrs, vals)) in &steps {
             assert_eq!(f.set_real(vrs, vals), OK);
             assert_eq!(f.do_step(*t, 0.01), OK);
@@ -51,7 +31,7 @@ fn stepping_allocates_nothing() {
             };
             assert_eq!(s, OK);
         }
-        let n = COUNT.with(|c| c.replace(None)).unwrap();
+        let n = allocations() - before;
         assert_eq!(n, 0, "derivatives = {d}: {n} allocations in 20 steps");
     }
 }
@@ -71,7 +51,7 @@ fn stepping_with_fatigue_and_capacity_allocates_nothing() {
         let outs = output_vrs();
         let mut values = vec![0.0; outs.len()];
         let exert = [vr("task.exertion.hip_flexion_r")];
-        COUNT.with(|c| c.set(Some(0)));
+        let before = allocations();
         for k in 0..20 {
             assert_eq!(f.set_real(&exert, &[1.0]), OK);
             assert_eq!(f.do_step(k as f64 * 0.1, 0.1), OK, "{:?}", f.messages());
@@ -85,7 +65,7 @@ fn stepping_with_fatigue_and_capacity_allocates_nothing() {
             };
             assert_eq!(s, OK);
         }
-        let n = COUNT.with(|c| c.replace(None)).unwrap();
+        let n = allocations() - before;
         assert_eq!(
             n, 0,
             "fatigue_model {model}, capacity_mode {mode}: {n} allocations"

@@ -1,32 +1,8 @@
 //! `Model::evaluate` allocates nothing once the workspace exists (a counting allocator).
 mod common;
 use myofmu::model::{ExternalLoad, Model, Workspace};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-
-// Per thread, so tests running side by side do not count each other.
-thread_local! {
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-fn allocs() -> usize {
-    COUNT.with(|c| c.get())
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+mod alloc_counter;
+use alloc_counter::allocations;
 
 #[test]
 fn evaluate_allocates_nothing() {
@@ -43,11 +19,11 @@ fn evaluate_allocates_nothing() {
         torque: [0.0; 3],
     };
     model.evaluate(&mut ws, &qs[0], &qd, &qd, &load);
-    let before = allocs();
+    let before = allocations();
     for q in &qs {
         model.evaluate(&mut ws, q, &qd, &qd, &load);
     }
-    let n = allocs() - before;
+    let n = allocations() - before;
     assert_eq!(n, 0, "evaluate allocated {n} times in 100 steps");
 }
 
@@ -90,11 +66,11 @@ fn static_optimization_allocates_nothing() {
                 torque: [0.0; 3],
             };
             model.evaluate(&mut ws, &q, &qd, &vec![0.0; nc], &load);
-            let before = allocs();
+            let before = allocations();
             let st = so.solve(&model, &ws, &settings, carry.previous(t).as_ref(), &ones);
             carry.commit(&so, t);
             if i > 0 {
-                n += allocs() - before;
+                n += allocations() - before;
             }
             assert!(st.is_solved());
         }

@@ -3,28 +3,8 @@
 
 use myofmu::solver::testgen::{LegSequence, LegShape, Rng};
 use myofmu::solver::{DualSolver, PowerCost, Problem, QuadraticCost, Settings, Status};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(ptr, layout, new) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+mod alloc_counter;
+use alloc_counter::allocations;
 
 #[test]
 fn solves_do_not_allocate() {
@@ -33,7 +13,7 @@ fn solves_do_not_allocate() {
     let mut p = seq.base.clone();
     let mut solver = DualSolver::new(50, 7, Settings::default());
     let big_b = [1e7; 7];
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = allocations();
     let mut solved = 0;
     for k in 0..200 {
         seq.step_into(k, &mut p);
@@ -49,7 +29,7 @@ fn solves_do_not_allocate() {
             solver.solve(&small, &QuadraticCost::new(&p.weights[..10]));
         }
     }
-    let after = ALLOCS.load(Ordering::SeqCst);
+    let after = allocations();
     assert_eq!(solved, 204);
     assert_eq!(
         after - before,

@@ -204,6 +204,26 @@ impl Slot {
     pub fn count(n_leg: usize) -> usize {
         4 * n_leg + 5
     }
+
+    /// The slot at position `k` of [`Slot::index`] (`None` past the last).
+    pub fn from_index(k: usize, n_leg: usize) -> Option<Slot> {
+        let n = n_leg;
+        Some(match k {
+            k if k < n => Slot::TauMax(k),
+            k if k < 2 * n => Slot::TauMin(k - n),
+            k if k < 3 * n => Slot::QddMax(k - 2 * n),
+            k if k < 4 * n => Slot::QddMin(k - 3 * n),
+            k => [
+                Slot::HipAxis,
+                Slot::TorqueRatio,
+                Slot::QddRatio,
+                Slot::FootForce,
+                Slot::FootAcceleration,
+            ]
+            .get(k - 4 * n)
+            .copied()?,
+        })
+    }
 }
 
 /// The immutable part: sizes, the hip, the foot, and each muscle's Thelen model.
@@ -845,5 +865,20 @@ impl Capacity {
         st.foot_singular = cws.out.foot_singular;
         cws.out.capacity_feasible = st.feasible;
         st
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Slot;
+
+    #[test]
+    fn slot_index_round_trips() {
+        let n = 7;
+        for k in 0..Slot::count(n) {
+            let s = Slot::from_index(k, n).expect("a slot");
+            assert_eq!(s.index(n), k, "{s:?}");
+        }
+        assert_eq!(Slot::from_index(Slot::count(n), n), None);
     }
 }

@@ -907,19 +907,19 @@ impl LegApp {
                 ) {
                     continue;
                 }
-                let name = match k {
-                    k if k < nl => format!("tau_max.{}", legs[k].name),
-                    k if k < 2 * nl => format!("tau_min.{}", legs[k - nl].name),
-                    k if k < 3 * nl => format!("qdd_max.{}", legs[k - 2 * nl].name),
-                    k if k < 4 * nl => format!("qdd_min.{}", legs[k - 3 * nl].name),
-                    k => [
-                        "hip_axis.max_torque",
-                        "torque_ratio.max",
-                        "qdd_ratio.max",
-                        "foot.max_force",
-                        "foot.max_acceleration",
-                    ][k - 4 * nl]
-                        .to_string(),
+                let Some(slot) = Slot::from_index(k, nl) else {
+                    continue;
+                };
+                let name = match slot {
+                    Slot::TauMax(c) => format!("tau_max.{}", legs[c].name),
+                    Slot::TauMin(c) => format!("tau_min.{}", legs[c].name),
+                    Slot::QddMax(c) => format!("qdd_max.{}", legs[c].name),
+                    Slot::QddMin(c) => format!("qdd_min.{}", legs[c].name),
+                    Slot::HipAxis => "hip_axis.max_torque".into(),
+                    Slot::TorqueRatio => "torque_ratio.max".into(),
+                    Slot::QddRatio => "qdd_ratio.max".into(),
+                    Slot::FootForce => "foot.max_force".into(),
+                    Slot::FootAcceleration => "foot.max_acceleration".into(),
                 };
                 msg.push_str(&format!(" {name} ({:?})", info.status));
             }

@@ -111,32 +111,21 @@ fn main() {
     let n = muscles.len();
     let vmt: Vec<f64> = (0..n).map(|i| 0.05 * ((i % 7) as f64 - 3.0)).collect();
     let strength = vec![1.0; n];
-    let prev: Vec<Vec<f64>> = postures
-        .iter()
-        .map(|l| {
-            muscles
-                .iter()
-                .zip(l)
-                .map(|(m, &l)| m.rigid_fiber(l, 0.0).length)
-                .collect()
-        })
-        .collect();
+    let still = vec![0.0; n];
     let (mut lo, mut hi) = (vec![0.0; n], vec![0.0; n]);
     println!(
         "muscle bounds, {n} muscles ({source}), {} postures cycled",
         postures.len()
     );
     let mut k = 0;
-    let mut run = |label: &str, model: TendonModel, fd: bool| {
+    let mut run = |label: &str, model: TendonModel, moving: bool| {
         let t = median(|| {
             k = (k + 1) % postures.len();
-            let p = fd.then(|| (prev[k].as_slice(), 0.01));
             bounds_into(
                 &muscles,
                 model,
                 black_box(&postures[k]),
-                &vmt,
-                p,
+                if moving { &vmt } else { &still },
                 &strength,
                 &mut lo,
                 &mut hi,
@@ -149,14 +138,14 @@ fn main() {
             t * 1e9 / n as f64
         );
     };
-    run("rigid tendon (f_min, f_max)", TendonModel::Rigid, false);
+    run("rigid tendon (f_min, f_max)", TendonModel::Rigid, true);
     run(
         "compliant, static (2 equilibria per muscle)",
         TendonModel::Compliant,
         false,
     );
     run(
-        "compliant, finite-difference velocity",
+        "compliant, moving (OpenSim's stiffness split)",
         TendonModel::Compliant,
         true,
     );

@@ -3,7 +3,9 @@
 //! force after `equilibrateMuscles` at activation 1 (`fmax`) and 0.01 (`fmin`) at zero speed,
 //! and the muscle-tendon `length`. Parameters come from the .osim via `model::osim`.
 
-use myofmu::muscle::{FiberVelocity, Thelen, ThelenParams};
+mod common;
+use myofmu::model::{ExternalLoad, Model, Workspace};
+use myofmu::muscle::{EquilibriumStatus, FiberVelocity, Thelen, ThelenParams};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -164,5 +166,111 @@ fn rigid_bounds_are_sane_on_reference_lengths() {
         let b = m.rigid_bounds(r.length, 0.0, 1.0);
         assert!(b.f_min.is_finite() && b.f_max.is_finite());
         assert!(0.0 <= b.f_min && b.f_min <= b.f_max && b.f_max <= m.max_isometric_force);
+    }
+}
+
+/// Bounds at moving postures against OpenSim's `equilibrateMuscles` at the same lengths and
+/// lengthening speeds (generated now by `scripts/opensim_bounds.py`: leg speeds up to 3 rad/s,
+/// postures inside the coordinate ranges), through the model's own geometry and
+/// `FiberVelocity::StiffnessSplit`: `fmax` and `fmin` within max(1 %, 1 N). Both models.
+#[test]
+fn moving_bounds_match_opensim() {
+    for (osim, json, seed) in [
+        ("gait2392_thelen2003muscle.osim", "gait2392_r.json", 11),
+        ("subject01_simbody_adjusted.osim", "subject01_r.json", 12),
+    ] {
+        let Some(t) = common::opensim_moving_bounds(osim, 80, seed, 3.0) else {
+            return;
+        };
+        let model = Model::load(&common::data(json)).unwrap();
+        let muscles: Vec<Thelen> = model
+            .muscles
+            .iter()
+            .map(|m| Thelen::new(&m.params))
+            .collect();
+        let mut ws = Workspace::new(&model);
+        let nc = model.n_coordinates();
+        let leg: Vec<String> = model
+            .leg_coordinates()
+            .iter()
+            .map(|c| c.name.clone())
+            .collect();
+        let (mut worst, mut worst_at, mut n, mut moving) = (0.0f64, String::new(), 0, 0);
+        let mut artefacts = 0;
+        let mut sample = usize::MAX;
+        for row in 0..t.rows.len() {
+            let k = t.f(row, "sample") as usize;
+            if k != sample {
+                sample = k;
+                let (mut q, mut qd) = (vec![0.0; nc], vec![0.0; nc]);
+                for (j, c) in leg.iter().enumerate() {
+                    q[6 + j] = t.f(row, &format!("q_{c}"));
+                    qd[6 + j] = t.f(row, &format!("qd_{c}"));
+                }
+                model.evaluate(&mut ws, &q, &qd, &vec![0.0; nc], &ExternalLoad::default());
+            }
+            let name = t.s(row, "muscle");
+            let i = model.muscles.iter().position(|m| m.name == name).unwrap();
+            assert!(
+                (ws.length[i] - t.f(row, "length")).abs() < 1e-9,
+                "{name} length"
+            );
+            assert!(
+                (ws.speed[i] - t.f(row, "speed")).abs() < 1e-9,
+                "{name} speed"
+            );
+            let b = muscles[i].compliant_bounds(
+                ws.length[i],
+                FiberVelocity::StiffnessSplit(ws.speed[i]),
+                1.0,
+            );
+            moving += (ws.speed[i].abs() > 1e-3) as usize;
+            for (what, ours, theirs) in [
+                ("fmax", b.f_max, t.f(row, "fmax")),
+                ("fmin", b.f_min, t.f(row, "fmin")),
+            ] {
+                let err = (ours - theirs).abs();
+                let tol = 1.0f64.max(0.01 * theirs.abs());
+                let (a, fiber) = if what == "fmax" {
+                    (1.0, t.f(row, "fiber_max"))
+                } else {
+                    (0.01, t.f(row, "fiber_min"))
+                };
+                if err > tol && common::opensim_not_in_equilibrium(&muscles[i], a, fiber, theirs) {
+                    // OpenSim's Newton gave up (20 iterations) with the fiber at its minimum
+                    // length: its tendon force there exceeds anything the fiber can pull at
+                    // any velocity up to v_max, so it is not an equilibrium; ours is one
+                    // (status and residual checked here and in muscle_curves).
+                    let e = muscles[i].equilibrium(
+                        a,
+                        ws.length[i],
+                        FiberVelocity::StiffnessSplit(ws.speed[i]),
+                        1.0,
+                    );
+                    assert_eq!(e.status, EquilibriumStatus::Converged, "{name}");
+                    eprintln!(
+                        "  OpenSim not in equilibrium: sample {k} {name} {what}: ours {ours:.4} N (fiber {:.3e} m), OpenSim {theirs:.4} N with the fiber at {fiber:.3e} m (its minimum)",
+                        e.fiber_length
+                    );
+                    artefacts += 1;
+                    continue;
+                }
+                if err / tol > worst || err.is_nan() {
+                    worst = err / tol;
+                    worst_at = format!(
+                        "sample {k} {name} {what}: ours {ours:.4} N, OpenSim {theirs:.4} N (speed {:.4} m/s)",
+                        ws.speed[i]
+                    );
+                }
+                n += 1;
+            }
+        }
+        eprintln!("{osim}: {n} bounds ({moving} moving muscles, {artefacts} where OpenSim is not in equilibrium), worst error {worst:.3} of the tolerance: {worst_at}");
+        assert!(moving > 1000, "too few moving muscles: {moving}");
+        assert!(
+            artefacts * 1000 <= n,
+            "{artefacts} rows set aside as OpenSim failures"
+        );
+        assert!(worst <= 1.0, "{osim}: outside max(1 %, 1 N): {worst_at}");
     }
 }

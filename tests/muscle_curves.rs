@@ -305,6 +305,8 @@ fn equilibrium_balances_forces() {
                     prev_length: 0.05,
                     dt: 0.01,
                 },
+                FiberVelocity::StiffnessSplit(0.3),
+                FiberVelocity::StiffnessSplit(-0.3),
             ] {
                 let e = m.equilibrium(a, lmt, vel, 1.0);
                 assert_eq!(
@@ -317,6 +319,8 @@ fn equilibrium_balances_forces() {
                     FiberVelocity::Zero => 0.0,
                     FiberVelocity::Given(v) => v,
                     FiberVelocity::FiniteDifference { prev_length, dt } => (l - prev_length) / dt,
+                    // Checked against OpenSim's rule in `stiffness_split_is_opensims_rule`.
+                    FiberVelocity::StiffnessSplit(_) => e.fiber_velocity,
                 };
                 assert_close!(e.fiber_velocity, v, 1e-12);
                 let cos = e.pennation_angle.cos();
@@ -335,6 +339,90 @@ fn equilibrium_balances_forces() {
             }
         }
     }
+}
+
+/// The split equilibrium is the fixed point of OpenSim's `initMuscleState` rule, written out
+/// here from the public curves: a taut tendon lengthens at `K_m / (K_m + K_t)` of the path
+/// speed (`K_m` the fiber stiffness along the tendon, force-velocity multiplier held), the
+/// fiber at `(v_mt - v_t) cos(alpha)`; and the bounds depend on this instant only.
+#[test]
+fn stiffness_split_is_opensims_rule() {
+    let p = gait_params();
+    let m = Thelen::new(&p);
+    let (ofl, tsl, vmax) = (
+        p.optimal_fiber_length,
+        p.tendon_slack_length,
+        10.0 * p.optimal_fiber_length,
+    );
+    let fvc = ForceVelocity::new(p.af, p.flen, 0.95);
+    let tendon = TendonCurve::new(0.033);
+    let h = ofl * p.pennation_angle_at_optimal.sin();
+    let mut checked = 0;
+    for a in [0.01, 0.5, 1.0] {
+        for i in 0..40 {
+            let lmt = tsl + (0.5 + i as f64 * 0.025) * ofl;
+            for vmt in [-0.5, -0.1, 0.02, 0.2, 0.6] {
+                let e = m.equilibrium(a, lmt, FiberVelocity::StiffnessSplit(vmt), 1.0);
+                assert!(e.tendon_force.is_finite());
+                if e.status != EquilibriumStatus::Converged {
+                    continue;
+                }
+                let l = e.fiber_length;
+                let s = h / l;
+                let cos = (1.0 - s * s).sqrt();
+                let dcos = h * h / (l * l * l * cos);
+                let ln = l / ofl;
+                let fv = fvc.multiplier(a, e.fiber_velocity / vmax);
+                let fal = active_force_length(ln, 0.5);
+                let dfal = -2.0 * (ln - 1.0) / 0.5 * fal / ofl;
+                let fpe = passive_force_length(ln, 4.0, 0.6);
+                let dfpe = if ln > 1.0 {
+                    4.0 / 0.6 * (4.0 * (ln - 1.0) / 0.6).exp() / (4f64.exp() - 1.0) / ofl
+                } else {
+                    0.0
+                };
+                let fm = a * fal * fv + fpe;
+                let km = ((a * fv * dfal + dfpe) * cos + fm * dcos) * cos;
+                let tl = lmt - l * cos;
+                let x = tl / tsl - 1.0;
+                let kt = if x > tendon.e_toe {
+                    tendon.k_lin
+                } else if x > 0.0 {
+                    0.33 / (3f64.exp() - 1.0) * 3.0 / tendon.e_toe * (3.0 * x / tendon.e_toe).exp()
+                } else {
+                    0.0
+                } / tsl;
+                let vt = if tl > tsl { km / (km + kt) * vmt } else { vmt };
+                let want = (vmt - vt) * cos;
+                // A fiber that cannot keep up with the shortening settles with the tendon just
+                // at its slack length, where the rule jumps (taut: the fiber shortens; slack:
+                // it stands); either side is the same equilibrium, with no force.
+                let at_slack = e.tendon_force < 1e-9 * p.max_isometric_force;
+                assert!(
+                    at_slack || (e.fiber_velocity - want).abs() <= 1e-9 * vmax,
+                    "a {a} lmt {lmt} vmt {vmt}: fiber velocity {} vs OpenSim's rule {want}",
+                    e.fiber_velocity
+                );
+                // Equilibrium at that velocity, and lengthening pulls harder than standing.
+                let ft = tendon.force(tl / tsl);
+                assert!((fm * cos - ft).abs() < 1e-9, "a {a} lmt {lmt} vmt {vmt}");
+                let e0 = m.equilibrium(a, lmt, FiberVelocity::Zero, 1.0);
+                if vmt > 0.0 {
+                    assert!(e.tendon_force >= e0.tendon_force - 1e-9);
+                } else {
+                    assert!(e.tendon_force <= e0.tendon_force + 1e-9);
+                }
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 400, "only {checked} converged cases");
+    // Zero speed is the static equilibrium, bit for bit.
+    let lmt = tsl + ofl;
+    assert_eq!(
+        m.equilibrium(1.0, lmt, FiberVelocity::StiffnessSplit(0.0), 1.0),
+        m.equilibrium(1.0, lmt, FiberVelocity::Zero, 1.0)
+    );
 }
 
 #[test]
@@ -406,6 +494,9 @@ fn never_nan() {
                 prev_length: 1.0,
                 dt: 1e-3,
             },
+            FiberVelocity::StiffnessSplit(-100.0),
+            FiberVelocity::StiffnessSplit(100.0),
+            FiberVelocity::StiffnessSplit(f64::NAN),
         ] {
             for a in [0.0, 0.01, 1.0, 2.0] {
                 let e = m.equilibrium(a, lmt, vel, 1.0);

@@ -6,8 +6,8 @@
 //! - rigid tendon (OpenSim static optimisation, `use_muscle_physiology`): force at activation
 //!   `a` is `a * Thelen::rigid_max_active_force(lmt, vmt)`; bounds by `Thelen::rigid_bounds`.
 //! - compliant tendon: `Thelen::equilibrium(a, lmt, vel, strength)`, bounds by
-//!   `Thelen::compliant_bounds`, with [`FiberVelocity::FiniteDifference`] from the previous
-//!   fiber length (`Thelen::fiber_length_from_tendon_force` once the step's forces are known).
+//!   `Thelen::compliant_bounds`, with [`FiberVelocity::StiffnessSplit`] of this instant's
+//!   lengthening speed (OpenSim's `equilibrateMuscles` rule), or [`FiberVelocity::Zero`].
 //! - a whole leg without allocating: [`bounds_into`].
 pub mod curves;
 pub mod params;

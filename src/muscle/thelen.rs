@@ -15,6 +15,13 @@ pub const DEFAULT_FV_LINEAR_EXTRAP_THRESHOLD: f64 = 0.95;
 /// so 100 covers the ~50 halvings f64 allows on any bracket.
 const MAX_ITER: u32 = 100;
 
+/// Fixed-point sweeps allowed for [`FiberVelocity::StiffnessSplit`] (each a warm-started
+/// Newton solve at the fiber velocity of the sweep before).
+const MAX_SPLIT_SWEEPS: u32 = 60;
+
+/// SimTK::SignificantReal, OpenSim's guard on the series stiffness `K_m + K_t` (N/m).
+const SIGNIFICANT_REAL: f64 = 1.8189894035458565e-14;
+
 /// How the tendon is treated when bounding muscle force.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TendonModel {
@@ -32,8 +39,18 @@ pub enum FiberVelocity {
     Zero,
     /// A given fiber velocity (m/s, lengthening positive).
     Given(f64),
-    /// Komura eq. 12: `v = (l_fiber - prev_length) / dt`, with the unknown fiber length.
+    /// Komura eq. 12: `v = (l_fiber - prev_length) / dt`, with the unknown fiber length: for
+    /// following one fiber state in time (forward simulation), not for force bounds, where
+    /// the previous state belongs to another activation.
     FiniteDifference { prev_length: f64, dt: f64 },
+    /// The muscle-tendon lengthening speed `v_mt` (m/s) shared between tendon and fiber as
+    /// OpenSim's `Thelen2003Muscle::initMuscleState` shares it (what `equilibrateMuscles`
+    /// uses at non-zero speeds): two springs in series, so the taut tendon lengthens at
+    /// `v_t = K_m / (K_m + K_t) v_mt` (`K_m` the fiber stiffness along the tendon, `K_t` the
+    /// tendon's) and the fiber at `(v_mt - v_t) cos(alpha)`; a slack tendon takes all of it.
+    /// The equilibrium is the fixed point where the fiber length, its velocity and the
+    /// force-velocity multiplier agree. Depends only on this instant's length and speed.
+    StiffnessSplit(f64),
 }
 
 /// How the equilibrium solve ended.
@@ -112,6 +129,13 @@ struct Residual {
     active: f64,
     passive: f64,
     v: f64,
+    /// For OpenSim's velocity split: the fiber's stiffness along the tendon at this
+    /// force-velocity multiplier (its own velocity dependence left out, as OpenSim's
+    /// `calcDFmDlce`) and the tendon's, in F_iso per metre; tendon length and cos(alpha).
+    km_along: f64,
+    kt: f64,
+    tl: f64,
+    cos: f64,
 }
 
 impl Thelen {
@@ -241,7 +265,8 @@ impl Thelen {
         let (fpe, dfpe) = self.passive.force_and_deriv(lce_n);
         let dfpe = dfpe / ofl;
         let (v, dv) = match vel {
-            FiberVelocity::Zero => (0.0, 0.0),
+            // The split is resolved to a given velocity before the residual is evaluated.
+            FiberVelocity::Zero | FiberVelocity::StiffnessSplit(_) => (0.0, 0.0),
             FiberVelocity::Given(v) => (v, 0.0),
             FiberVelocity::FiniteDifference { prev_length, dt } => {
                 ((lce - prev_length) / dt, 1.0 / dt)
@@ -255,9 +280,9 @@ impl Thelen {
                 .multiplier_and_deriv(a, v / self.max_fiber_velocity);
             (fv, d * dv / self.max_fiber_velocity)
         };
-        let (fse, dfse) = self.tendon.force_and_deriv(tl_n);
+        let (fse, dfse_dtl) = self.tendon.force_and_deriv(tl_n);
         // d tl / d lce = -(cos + lce dcos) = -1/cos on the unclamped branch.
-        let dfse = dfse * -(cos + lce * dcos) / tsl;
+        let dfse = dfse_dtl * -(cos + lce * dcos) / tsl;
         let ak = a * k;
         let fm = ak * fal * fv + fpe;
         let dfm = ak * (dfal * fv + fal * dfv) + dfpe;
@@ -268,6 +293,10 @@ impl Thelen {
             active: ak * fal * fv,
             passive: fpe,
             v,
+            km_along: ((ak * fv * dfal + dfpe) * cos + fm * dcos) * cos,
+            kt: dfse_dtl / tsl,
+            tl: tl_n * tsl,
+            cos,
         }
     }
 
@@ -322,23 +351,24 @@ impl Thelen {
             active_scale.clamp(0.0, 1.0)
         };
         let a = self.clamp_activation(a);
-        let pm = &self.pennation;
-        let tsl = self.tendon_slack_length;
-        let mut lo = pm.minimum_fiber_length;
         // A velocity that cannot be evaluated is taken as static.
         let vel = match vel {
-            FiberVelocity::Given(v) if v.is_finite() => vel,
-            FiberVelocity::FiniteDifference { prev_length, dt }
-                if prev_length.is_finite() && dt > 0.0 && dt.is_finite() =>
-            {
-                vel
+            FiberVelocity::Given(v) | FiberVelocity::StiffnessSplit(v) if !v.is_finite() => {
+                FiberVelocity::Zero
             }
-            _ => FiberVelocity::Zero,
+            FiberVelocity::StiffnessSplit(0.0) => FiberVelocity::Zero,
+            FiberVelocity::FiniteDifference { prev_length, dt }
+                if !(prev_length.is_finite() && dt > 0.0 && dt.is_finite()) =>
+            {
+                FiberVelocity::Zero
+            }
+            v => v,
         };
         if !lmt.is_finite() {
+            let lo = self.pennation.minimum_fiber_length;
             let mut e = self.equilibrium_result(
                 lo,
-                &self.residual(a, k, 0.0, lo, vel),
+                &self.residual(a, k, 0.0, lo, FiberVelocity::Zero),
                 EquilibriumStatus::InvalidInput,
                 0,
                 strength,
@@ -348,6 +378,106 @@ impl Thelen {
             e.passive_fiber_force = 0.0;
             return e;
         }
+        let FiberVelocity::StiffnessSplit(vmt) = vel else {
+            return self.solve(a, k, lmt, vel, None, strength);
+        };
+        // The first velocity is OpenSim's: the split at its initial guess (tendon at 1.01 slack
+        // lengths, force-velocity multiplier 1), so a fiber that cannot keep up with a fast
+        // shortening starts (and, as in OpenSim, ends) with its tendon at the slack length.
+        let tol_v = 1e-12 * self.max_fiber_velocity.abs().max(f64::MIN_POSITIVE);
+        let pm = &self.pennation;
+        let lce0 = pm.fiber_length(lmt, 1.01 * self.tendon_slack_length);
+        let v0 =
+            self.split_fiber_velocity(&self.residual(a, k, lmt, lce0, FiberVelocity::Zero), vmt);
+        // Mostly the velocity settles along the Newton iterates themselves, as in OpenSim's
+        // own loop (velocity re-shared after every step); taken only when it converges to
+        // the fixed point inside the fiber's range.
+        let (lo, hi) = (
+            pm.minimum_fiber_length,
+            pm.fiber_length(lmt, self.tendon_slack_length),
+        );
+        let (mut lce, mut v) = (lce0, v0);
+        if !(lce > lo && lce < hi) {
+            lce = 0.5 * (lo + hi);
+        }
+        for it in 0..MAX_ITER {
+            let r = self.residual(a, k, lmt, lce, FiberVelocity::Given(v));
+            let v_new = self.split_fiber_velocity(&r, vmt);
+            if r.g.abs() <= 1e-12 && (v_new - v).abs() <= tol_v {
+                return self.equilibrium_result(
+                    lce,
+                    &r,
+                    EquilibriumStatus::Converged,
+                    it,
+                    strength,
+                );
+            }
+            let newton = lce - r.g / r.dg;
+            if !(r.dg > 0.0 && newton > lo && newton < hi) || it >= 30 {
+                break;
+            }
+            (lce, v) = (newton, v_new);
+        }
+        // Otherwise sweeps: solve at a given fiber velocity (bracketed), share the speed by
+        // the stiffnesses there, repeat from the last fiber length until the velocity settles.
+        let mut v = v0;
+        let mut e = self.solve(a, k, lmt, FiberVelocity::Given(v), None, strength);
+        let mut iterations = e.iterations;
+        for _ in 0..MAX_SPLIT_SWEEPS {
+            let at = self.residual(a, k, lmt, e.fiber_length, FiberVelocity::Given(v));
+            let v_new = self.split_fiber_velocity(&at, vmt);
+            if (v_new - v).abs() <= tol_v {
+                break;
+            }
+            v = v_new;
+            e = self.solve(
+                a,
+                k,
+                lmt,
+                FiberVelocity::Given(v),
+                Some(e.fiber_length),
+                strength,
+            );
+            iterations += e.iterations;
+        }
+        e.iterations = iterations;
+        e
+    }
+
+    /// Fiber velocity (m/s) by OpenSim's stiffness split ([`FiberVelocity::StiffnessSplit`])
+    /// from the stiffnesses of residual `r` (its fiber length and force-velocity multiplier):
+    /// a taut tendon lengthens at `K_m / (K_m + K_t)` of `vmt`, a slack one (or a singular
+    /// series stiffness) at all of it, and the fiber at the rest times cos(alpha).
+    fn split_fiber_velocity(&self, r: &Residual, vmt: f64) -> f64 {
+        let sum = r.km_along + r.kt;
+        let vt = if (sum * self.max_isometric_force).abs() > SIGNIFICANT_REAL
+            && r.tl > self.tendon_slack_length
+        {
+            r.km_along / sum * vmt
+        } else {
+            vmt
+        };
+        self.pennation.fiber_velocity(r.cos, vmt, vt)
+    }
+
+    /// The bracketed Newton solve at a fixed velocity rule (not the split), from `guess` or
+    /// OpenSim's initial guess.
+    ///
+    /// The error `g(lce)` is negative at the minimum fiber length (else the fiber rests there,
+    /// as in OpenSim) and non-negative where the tendon goes slack, so the root is bracketed;
+    /// Newton's method falls back to bisection whenever it leaves the bracket. Always finite.
+    fn solve(
+        &self,
+        a: f64,
+        k: f64,
+        lmt: f64,
+        vel: FiberVelocity,
+        guess: Option<f64>,
+        strength: f64,
+    ) -> Equilibrium {
+        let pm = &self.pennation;
+        let tsl = self.tendon_slack_length;
+        let mut lo = pm.minimum_fiber_length;
         let r_lo = self.residual(a, k, lmt, lo, vel);
         if r_lo.g >= 0.0 {
             return self.equilibrium_result(
@@ -362,7 +492,7 @@ impl Thelen {
         let mut hi = pm.fiber_length(lmt, tsl).max(lo);
         // Tolerance far below OpenSim's 1e-8 F_iso, so the answers agree to its tolerance.
         let tol = 1e-12;
-        let mut lce = pm.fiber_length(lmt, 1.01 * tsl);
+        let mut lce = guess.unwrap_or_else(|| pm.fiber_length(lmt, 1.01 * tsl));
         if !(lce > lo && lce < hi) {
             lce = 0.5 * (lo + hi);
         }
@@ -436,16 +566,14 @@ impl Thelen {
 /// Force bounds of a set of muscles (N), without allocating.
 ///
 /// `lmt`, `vmt`: muscle-tendon lengths (m) and lengthening speeds (m/s); `strength`: per-muscle
-/// scale of the maximum isometric force. Rigid: `vmt` gives the fiber velocity. Compliant:
-/// `prev_fiber = Some((lengths, dt))` gives fiber velocities by Komura's finite difference,
-/// `None` the static (zero fiber velocity) equilibrium; `vmt` is not used.
-#[allow(clippy::too_many_arguments)]
+/// scale of the maximum isometric force. Rigid: `vmt` gives the fiber velocity. Compliant: the
+/// equilibria at the minimum activation and 1 with `vmt` shared by OpenSim's stiffness rule
+/// ([`FiberVelocity::StiffnessSplit`]; zero speeds give the static bounds).
 pub fn bounds_into(
     muscles: &[Thelen],
     model: TendonModel,
     lmt: &[f64],
     vmt: &[f64],
-    prev_fiber: Option<(&[f64], f64)>,
     strength: &[f64],
     f_min: &mut [f64],
     f_max: &mut [f64],
@@ -463,14 +591,7 @@ pub fn bounds_into(
         let b = match model {
             TendonModel::Rigid => m.rigid_bounds(lmt[i], vmt[i], strength[i]),
             TendonModel::Compliant => {
-                let vel = match prev_fiber {
-                    Some((prev, dt)) => FiberVelocity::FiniteDifference {
-                        prev_length: prev[i],
-                        dt,
-                    },
-                    None => FiberVelocity::Zero,
-                };
-                m.compliant_bounds(lmt[i], vel, strength[i])
+                m.compliant_bounds(lmt[i], FiberVelocity::StiffnessSplit(vmt[i]), strength[i])
             }
         };
         f_min[i] = b.f_min;

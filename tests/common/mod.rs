@@ -187,3 +187,53 @@ pub fn compare_geometry(model: &Model, csv: &Path) -> (f64, f64, usize) {
     );
     (worst_l, worst_r, muscles.len())
 }
+
+/// OpenSim's right-leg muscle bounds at `n` moving postures of `model` (a file under
+/// `models/`), speeds up to `max_speed` rad/s, generated now by `scripts/opensim_bounds.py`
+/// into target/ (never stored in the repository); None, with a SKIPPED message, where
+/// ../shared or a Python with opensim is absent. One file per set of arguments, so tests
+/// running in parallel do not write the same file.
+pub fn opensim_moving_bounds(model: &str, n: usize, seed: u64, max_speed: f64) -> Option<Table> {
+    let osim = reference(&format!("models/{model}"))?;
+    let Some(py) = opensim_python() else {
+        eprintln!("SKIPPED: no Python with opensim (set MYOFMU_OPENSIM_PYTHON or run scripts/setup.sh): moving-posture bounds against OpenSim not checked");
+        return None;
+    };
+    let csv = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("opensim_bounds_{model}_{n}_{seed}_{max_speed}.csv"));
+    let st = std::process::Command::new(py)
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/scripts/opensim_bounds.py"
+        ))
+        .arg(&osim)
+        .args([n.to_string(), seed.to_string(), max_speed.to_string()])
+        .arg(&csv)
+        .status()
+        .unwrap();
+    assert!(st.success(), "scripts/opensim_bounds.py failed");
+    Some(read_csv(&csv))
+}
+
+/// Whether OpenSim's answer (tendon force `ft` with the fiber at `fiber`, its minimum length)
+/// is no equilibrium: the fiber there cannot pull `ft` along the tendon even at full
+/// lengthening speed (force-velocity multiplier at v_max, the largest within it).
+pub fn opensim_not_in_equilibrium(m: &myofmu::muscle::Thelen, a: f64, fiber: f64, ft: f64) -> bool {
+    if fiber > m.pennation.minimum_fiber_length + 1e-12 {
+        return false;
+    }
+    let ln = fiber / m.optimal_fiber_length;
+    let (cos, _) = m
+        .pennation
+        .cos_and_deriv(fiber.max(m.pennation.minimum_fiber_length));
+    let strongest = m.max_isometric_force
+        * (a * myofmu::muscle::curves::active_force_length(ln, m.kshape_active)
+            * m.force_velocity.multiplier(a, 1.0)
+            + myofmu::muscle::curves::passive_force_length(
+                ln,
+                m.passive.kshape_passive,
+                m.passive.fmax_muscle_strain,
+            ))
+        * cos;
+    strongest < ft - 1.0
+}

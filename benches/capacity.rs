@@ -118,7 +118,7 @@ fn main() {
                 let s = Instant::now();
                 cap.muscle_bounds(
                     &ws,
-                    FiberVelocityScheme::RigidTendonSplit,
+                    FiberVelocityScheme::StiffnessSplit,
                     &strength,
                     &mut cws,
                 );
@@ -237,7 +237,7 @@ fn main() {
         model.evaluate(&mut ws, q, qd, qdd, &load);
         cap.muscle_bounds(
             &ws,
-            FiberVelocityScheme::RigidTendonSplit,
+            FiberVelocityScheme::StiffnessSplit,
             &strength,
             &mut cws,
         );

@@ -3,7 +3,7 @@
 
   capacity_fmu.py polygon [--fmu F] [--out DIR]
       The hip maximal-moment polygons of Komura et al. (1999), Figures 8-11, at the four
-      postures of its Table 1 (generic model, compliant tendon, static, capacity_mode 0):
+      postures of its Table 1 (generic model, compliant tendon, held still for 20 steps, capacity_mode 0):
       hip_axis.max_torque for axes every 5 degrees in three planes of the pelvis frame.
       Writes DIR/capacity_polygon_fmu.csv and .png, and prints the six Table 1 axes.
   capacity_fmu.py fatigue [--fmu F] [--out DIR] [--model 1|2] [--step H]
@@ -80,6 +80,9 @@ def polygon(args) -> int:
         q = {f"q.{c}": math.radians(d) for c, d in zip(LEG, deg)}
         with LegFMU(args.fmu, instance=f"posture{p}", integers={"tendon": 1, "capacity_mode": 0},
                     initial_inputs=q) as leg:
+            # Held still for 20 steps first: the compliant bounds must not drift with steps.
+            for k in range(20):
+                leg.step(k * 0.01, 0.01)
             rows += polygon_rows(leg, p, label)
             table.append([hip_moment(leg, axis) for _, axis, _ in TABLE1])
     out = Path(args.out)

@@ -280,7 +280,7 @@ fn every_lp_matches_an_independent_clarabel_solution() {
         let strength: Vec<f64> = (0..nm).map(|_| rng.range(0.6, 1.0)).collect();
         cap.muscle_bounds(
             &ws,
-            FiberVelocityScheme::RigidTendonSplit,
+            FiberVelocityScheme::StiffnessSplit,
             &strength,
             &mut cws,
         );

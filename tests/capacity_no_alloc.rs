@@ -26,7 +26,7 @@ fn compute_allocates_nothing_and_stays_finite() {
     model.evaluate(&mut ws, &q, &qd, &qdd, &load);
     cap.muscle_bounds(
         &ws,
-        FiberVelocityScheme::RigidTendonSplit,
+        FiberVelocityScheme::StiffnessSplit,
         &strength,
         &mut cws,
     );
@@ -34,7 +34,7 @@ fn compute_allocates_nothing_and_stays_finite() {
     let before = allocations();
     cap.muscle_bounds(
         &ws,
-        FiberVelocityScheme::RigidTendonSplit,
+        FiberVelocityScheme::StiffnessSplit,
         &strength,
         &mut cws,
     );
@@ -50,7 +50,7 @@ fn compute_allocates_nothing_and_stays_finite() {
         inputs.hip_axis = [t.cos(), 0.2, t.sin()];
         cap.muscle_bounds(
             &ws,
-            FiberVelocityScheme::RigidTendonSplit,
+            FiberVelocityScheme::StiffnessSplit,
             &strength,
             &mut cws,
         );

@@ -227,7 +227,7 @@ fn hip_flexing_speed_shifts_capacity() {
         let (_, qdd) = posture(&mut s, &[0.0; 7], &v);
         s.cap.muscle_bounds(
             &s.ws,
-            FiberVelocityScheme::RigidTendonSplit,
+            FiberVelocityScheme::StiffnessSplit,
             &strength,
             &mut cws,
         );

@@ -7,8 +7,11 @@
 //!   `F0 = 0`, `S` = the active fiber force at full activation at the current fiber length and
 //!   velocity along the tendon; passive fiber force is left out, as OpenSim does;
 //! - compliant tendon (`tendon` 1, paper 000 eq. 13): the fiber-tendon equilibrium forces at
-//!   minimum and full activation (passive force included, fiber velocity from the previous
-//!   step's fiber length, eq. 12) joined by a line in activation.
+//!   minimum and full activation (passive force included) joined by a line in activation. Each
+//!   equilibrium shares this step's lengthening speed between tendon and fiber by their
+//!   stiffnesses, as OpenSim's `equilibrateMuscles` does (`FiberVelocity::StiffnessSplit`):
+//!   the bounds depend on this step's lengths and speeds only, not on the step size or on
+//!   the previous step's solution (whose fiber belongs to another activation).
 //!
 //! Criteria 1-4 optimise forces, 5-6 activations; every one is solved as a separable convex
 //! problem with box bounds and one equality row per leg coordinate, by the warm-started dual
@@ -125,12 +128,11 @@ pub struct StaticOptimization {
 }
 
 /// What the previous committed step leaves to this one (the caller keeps it, e.g. in the FMU
-/// state, so re-solving a step is repeatable): its activations (criterion 6), its fiber
-/// lengths (the compliant tendon's fiber velocity) and the time since it.
+/// state, so re-solving a step is repeatable): its activations (criterion 6) and the time
+/// since it.
 #[derive(Clone, Copy, Debug)]
 pub struct Previous<'a> {
     pub activation: &'a [f64],
-    pub fiber_length: &'a [f64],
     pub dt: f64,
 }
 
@@ -175,13 +177,7 @@ impl StaticOptimization {
     /// Force bounds at the current lengths and speeds (after `model.evaluate`), scaled per
     /// muscle by `strength` (strength scale times fatigue capacity): fills `fmin`, `fmax` and
     /// the affine force model.
-    pub fn bounds(
-        &mut self,
-        ws: &Workspace,
-        settings: &SoSettings,
-        prev: Option<&Previous>,
-        strength: &[f64],
-    ) {
+    pub fn bounds(&mut self, ws: &Workspace, settings: &SoSettings, strength: &[f64]) {
         for (i, th) in self.muscles.iter().enumerate() {
             let (lmt, vmt, k) = (ws.length[i], ws.speed[i], strength[i]);
             let ka = self.active_scale[i];
@@ -193,13 +189,7 @@ impl StaticOptimization {
                     (self.fmin[i], self.fmax[i]) = (amin * fa, fa);
                 }
                 TendonMode::Compliant => {
-                    let vel = match prev {
-                        Some(p) if p.dt > 0.0 => FiberVelocity::FiniteDifference {
-                            prev_length: p.fiber_length[i],
-                            dt: p.dt,
-                        },
-                        _ => FiberVelocity::Zero,
-                    };
+                    let vel = FiberVelocity::StiffnessSplit(vmt);
                     let lo = th.equilibrium_scaled(amin, lmt, vel, k, ka).tendon_force;
                     let hi = th
                         .equilibrium_scaled(1.0, lmt, vel, k, ka)
@@ -227,7 +217,7 @@ impl StaticOptimization {
         let nm = self.muscles.len();
         let m = model.n_leg();
         let n = nm + m;
-        self.bounds(ws, settings, prev, strength);
+        self.bounds(ws, settings, strength);
         let crit = settings.criterion;
         let on_act = crit.on_activation();
         // Rows: sum_i r_ic F_i + r_c = tau_c, F_i = f0_i + a_i s_i (activation criteria) or F_i.
@@ -394,11 +384,10 @@ fn reachable(th: &Thelen, a0: f64, dt: f64, tau_a: f64, tau_d: f64) -> (f64, f64
     (run(0.0), run(1.0))
 }
 
-/// The previous step's activations and fiber lengths, kept by the caller between steps.
+/// The previous step's activations, kept by the caller between steps (criterion 6).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Carry {
     pub activation: Vec<f64>,
-    pub fiber_length: Vec<f64>,
     /// Time of the step they come from; `None` before the first step.
     pub time: Option<f64>,
 }
@@ -407,7 +396,6 @@ impl Carry {
     pub fn new(n_muscles: usize) -> Carry {
         Carry {
             activation: vec![0.0; n_muscles],
-            fiber_length: vec![0.0; n_muscles],
             time: None,
         }
     }
@@ -416,7 +404,6 @@ impl Carry {
     pub fn previous(&self, t: f64) -> Option<Previous<'_>> {
         self.time.map(|t0| Previous {
             activation: &self.activation,
-            fiber_length: &self.fiber_length,
             dt: t - t0,
         })
     }
@@ -424,7 +411,6 @@ impl Carry {
     /// Records a solved step at time `t` as the previous one for the next.
     pub fn commit(&mut self, so: &StaticOptimization, t: f64) {
         self.activation.copy_from_slice(&so.activation);
-        self.fiber_length.copy_from_slice(&so.fiber_length);
         self.time = Some(t);
     }
 

@@ -54,11 +54,11 @@ impl CapacityMode {
 pub enum FiberVelocityScheme {
     /// Zero fiber velocity (isometric; OpenSim `equilibrateMuscles` with zero speeds).
     Static,
-    /// The path lengthening speed split as if the tendon were rigid:
-    /// `v_fiber = v_mt cos(α)` at the rigid-tendon fiber length. The tendon's share of the
-    /// stretch is neglected (small for most leg muscles at the speeds of gait); no state.
+    /// The path lengthening speed shared between tendon and fiber by their stiffnesses, as
+    /// OpenSim's `equilibrateMuscles` does at non-zero speeds
+    /// ([`FiberVelocity::StiffnessSplit`]); no state, so a still leg has static bounds.
     #[default]
-    RigidTendonSplit,
+    StiffnessSplit,
 }
 
 /// Parameters of the capacity computation (fixed during a run).
@@ -375,14 +375,7 @@ impl Capacity {
         for (i, m) in self.muscles.iter().enumerate() {
             let vel = match scheme {
                 FiberVelocityScheme::Static => FiberVelocity::Zero,
-                FiberVelocityScheme::RigidTendonSplit => {
-                    let v = m.rigid_fiber(ws.length[i], ws.speed[i]).velocity;
-                    if v.is_finite() {
-                        FiberVelocity::Given(v)
-                    } else {
-                        FiberVelocity::Zero
-                    }
-                }
+                FiberVelocityScheme::StiffnessSplit => FiberVelocity::StiffnessSplit(ws.speed[i]),
             };
             let b = m.compliant_bounds(ws.length[i], vel, strength[i]);
             cws.f_min[i] = b.f_min;

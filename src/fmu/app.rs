@@ -106,7 +106,7 @@ pub struct State {
 }
 
 const STATE_MAGIC: &[u8; 8] = b"MYOFMUST";
-const STATE_VERSION: u32 = 3;
+const STATE_VERSION: u32 = 4;
 
 impl State {
     fn new(model: &Model, vars: &[Variable], cws: &CapacityWorkspace, fatigue: &Fatigue) -> State {
@@ -375,7 +375,6 @@ impl State {
         f(out, &self.reaction_force);
         f(out, &self.reaction_moment);
         f(out, &self.carry.activation);
-        f(out, &self.carry.fiber_length);
         out.push(self.carry.time.is_some() as u8);
         f(out, &[self.carry.time.unwrap_or(0.0)]);
         f(out, &self.so_lambda);
@@ -465,7 +464,6 @@ impl State {
         r.f64s(&mut s.reaction_force)?;
         r.f64s(&mut s.reaction_moment)?;
         r.f64s(&mut s.carry.activation)?;
-        r.f64s(&mut s.carry.fiber_length)?;
         let has = r.take(1)?[0] != 0;
         let mut t = [0.0];
         r.f64s(&mut t)?;
@@ -1049,7 +1047,6 @@ impl Slave for LegApp {
         // From the state, not the solver: after a restore they are the restored outputs.
         let st = &mut self.st;
         st.carry.activation.copy_from_slice(&st.activation);
-        st.carry.fiber_length.copy_from_slice(&st.fiber_length);
         st.carry.time = Some(t);
         if self.fatigue.model() != FatigueModel::None {
             if let Err(e) = self

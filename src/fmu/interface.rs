@@ -877,9 +877,10 @@ activation dynamics can reach from the previous step's within the step";
 
 pub const TENDON_DESCRIPTION: &str = "Tendon model: 0 rigid (force = activation x active fiber force at \
 full activation at the current fiber length and velocity; passive fiber force left out, as OpenSim's \
-StaticOptimization); 1 compliant (fiber-tendon equilibrium, passive force included, fiber velocity \
-from the previous step's fiber length; force linear in activation between the equilibria at \
-minimum and full activation)";
+StaticOptimization); 1 compliant (fiber-tendon equilibrium at this step's muscle-tendon length and \
+speed, the speed shared between tendon and fiber by their stiffnesses as OpenSim's equilibrateMuscles \
+does, passive force included; force linear in activation between the equilibria at minimum and \
+full activation)";
 
 struct Table(Vec<Variable>);
 

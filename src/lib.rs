@@ -9,15 +9,20 @@
 //! - [`solver`]: the optimisation kernels (static optimisation, linear programs).
 //! - [`capacity`]: the leg's dynamic capacity (maximal torques, accelerations, foot force;
 //!   Komura et al. 1999) as warm-started linear programs over the muscle force bounds.
+//! - [`analysis`]: static optimisation (several criteria, rigid or compliant tendon) and the
+//!   muscle forces' joint reactions.
+//! - [`leg`]: the step pipeline (geometry, inverse dynamics, bounds, static optimisation,
+//!   capacity, fatigue) with explicit inputs, parameters, outputs and memory. No FMI here.
 //! - [`fmi`]: generic FMI 2.0 co-simulation glue (state machine, logging, FMU state, C entry points).
 //!   No biomechanics here.
-//! - [`fmu`]: the bridge: myofmu's variable table and the step that ties model to FMI.
+//! - [`fmu`]: the bridge: myofmu's variable table and its mapping onto [`leg`].
 
 pub mod analysis;
 pub mod capacity;
 pub mod fatigue;
 pub mod fmi;
 pub mod fmu;
+pub mod leg;
 pub mod model;
 pub mod muscle;
 pub mod solver;

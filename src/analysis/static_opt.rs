@@ -27,7 +27,7 @@ use crate::solver::reference::default_settings;
 use crate::solver::{DualSolver, PowerCost, Problem, QuadraticCost, Settings, Status};
 
 /// Recruitment criterion (the FMU's `criterion` parameter).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Criterion {
     /// 1: sum F^2.
     SumForce2 = 1,
@@ -44,31 +44,45 @@ pub enum Criterion {
     Physiological = 6,
 }
 
-impl Criterion {
-    pub fn from_code(c: i32) -> Option<Criterion> {
-        Some(match c {
+impl TryFrom<i32> for Criterion {
+    type Error = String;
+    fn try_from(c: i32) -> Result<Criterion, String> {
+        Ok(match c {
             1 => Criterion::SumForce2,
             2 => Criterion::SumRelForce2,
             3 => Criterion::SumStress2,
             4 => Criterion::MinMax,
             5 => Criterion::SumActivationP,
             6 => Criterion::Physiological,
-            _ => return None,
+            _ => return Err(format!("criterion = {c}: 1 to 6")),
         })
     }
+}
 
+impl TryFrom<i32> for TendonMode {
+    type Error = String;
+    fn try_from(c: i32) -> Result<TendonMode, String> {
+        match c {
+            0 => Ok(TendonMode::Rigid),
+            1 => Ok(TendonMode::Compliant),
+            _ => Err(format!("tendon = {c}: 0 (rigid) or 1 (compliant)")),
+        }
+    }
+}
+
+impl Criterion {
     fn on_activation(self) -> bool {
         matches!(self, Criterion::SumActivationP | Criterion::Physiological)
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum TendonMode {
     Rigid = 0,
     Compliant = 1,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SoSettings {
     pub criterion: Criterion,
     pub tendon: TendonMode,
@@ -385,7 +399,7 @@ fn reachable(th: &Thelen, a0: f64, dt: f64, tau_a: f64, tau_d: f64) -> (f64, f64
 }
 
 /// The previous step's activations, kept by the caller between steps (criterion 6).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Carry {
     pub activation: Vec<f64>,
     /// Time of the step they come from; `None` before the first step.

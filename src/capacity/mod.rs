@@ -29,7 +29,7 @@ use nalgebra::Vector3;
 use simplex::{Basis, DualSimplex, Lp, LpInfo, LpStatus, SimplexSettings, MAX_ROWS};
 
 /// What the other coordinates do while one coordinate's capacity is maximised.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum CapacityMode {
     /// 0: free (a dynamometer holds them): the LP separates per muscle, closed form.
     #[default]
@@ -39,12 +39,15 @@ pub enum CapacityMode {
     KeepTask = 1,
 }
 
-impl CapacityMode {
-    pub fn from_index(i: i64) -> Option<CapacityMode> {
+impl TryFrom<i32> for CapacityMode {
+    type Error = String;
+    fn try_from(i: i32) -> Result<CapacityMode, String> {
         match i {
-            0 => Some(CapacityMode::OthersFree),
-            1 => Some(CapacityMode::KeepTask),
-            _ => None,
+            0 => Ok(CapacityMode::OthersFree),
+            1 => Ok(CapacityMode::KeepTask),
+            _ => Err(format!(
+                "capacity_mode = {i}: 0 (others free) or 1 (keep the task)"
+            )),
         }
     }
 }
@@ -62,7 +65,7 @@ pub enum FiberVelocityScheme {
 }
 
 /// Parameters of the capacity computation (fixed during a run).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CapacitySettings {
     pub mode: CapacityMode,
     /// Point on the foot (calcn frame, m) for the foot force and acceleration.
@@ -102,7 +105,7 @@ impl CapacitySettings {
 }
 
 /// Directions asked for at this step (inputs; normalised inside).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CapacityInputs {
     /// Axis of the hip moment, pelvis frame (OpenSim's: x forward, y up, z right; for the
     /// right hip +z is flexion, +x adduction, +y internal rotation).

@@ -41,7 +41,7 @@ pub enum LpStatus {
 }
 
 /// Kernel settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SimplexSettings {
     pub max_iter: u32,
     /// Primal feasibility tolerance, relative to `1 + |bound|`.
@@ -81,7 +81,7 @@ pub struct LpInfo {
 
 /// A basis to warm start from: basic variable per row and the bound each nonbasic variable
 /// sits at. One per LP "slot" (each LP a step solves keeps its own).
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Basis {
     m: usize,
     n: usize,

@@ -97,7 +97,7 @@ pub enum Joint {
 
 /// Parameters of the three-compartment controller model with rest recovery (3CC-r).
 /// Rates in 1/s.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ThreeCompartmentParams {
     /// Fatigue rate F (MA → MF).
     pub fatigue_rate: f64,

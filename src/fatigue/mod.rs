@@ -28,7 +28,7 @@ pub use groups::{group_of, Joint, MuscleGroup, ThreeCompartmentParams};
 pub use three_compartment::Compartments;
 
 /// Which fatigue model runs (the FMU's `fatigue_model` parameter).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum FatigueModel {
     #[default]
     None = 0,
@@ -36,16 +36,21 @@ pub enum FatigueModel {
     ThreeCompartment = 2,
 }
 
-impl FatigueModel {
-    pub fn from_index(i: i64) -> Option<FatigueModel> {
+impl TryFrom<i32> for FatigueModel {
+    type Error = String;
+    fn try_from(i: i32) -> Result<FatigueModel, String> {
         match i {
-            0 => Some(FatigueModel::None),
-            1 => Some(FatigueModel::GiatPh),
-            2 => Some(FatigueModel::ThreeCompartment),
-            _ => None,
+            0 => Ok(FatigueModel::None),
+            1 => Ok(FatigueModel::GiatPh),
+            2 => Ok(FatigueModel::ThreeCompartment),
+            _ => Err(format!(
+                "fatigue_model = {i}: 0 (none), 1 (Giat pH) or 2 (three-compartment)"
+            )),
         }
     }
+}
 
+impl FatigueModel {
     pub fn index(self) -> i64 {
         self as i64
     }

@@ -71,6 +71,7 @@ pub unsafe fn call<S: Slave>(
         ));
         return fmi2Status_fmi2Error;
     }
+    inst.log.set_call(func.name());
     if inst.log.enabled(Category::Calls) {
         inst.log.log(Status::Ok, Category::Calls, func.name());
     }

@@ -43,6 +43,9 @@ pub struct Logger {
     env: fmi2ComponentEnvironment,
     instance_name: CString,
     enabled: [bool; 4],
+    /// The FMI function being served (set on entry by `instance::call`), so a slave's
+    /// messages can name it without having it passed down.
+    call: &'static str,
 }
 
 /// A message as the printf-like callback must receive it: `%` doubled, NUL bytes dropped.
@@ -70,7 +73,17 @@ impl Logger {
             // Not a format string: only NULs need removing.
             instance_name: CString::new(instance_name.replace('\0', "")).expect("no NUL"),
             enabled: [true, true, true, logging_on],
+            call: "fmi2Instantiate",
         }
+    }
+
+    /// The FMI function being served.
+    pub fn call(&self) -> &'static str {
+        self.call
+    }
+
+    pub fn set_call(&mut self, name: &'static str) {
+        self.call = name;
     }
 
     pub fn instance_name(&self) -> &str {

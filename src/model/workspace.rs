@@ -5,7 +5,7 @@ use nalgebra::{Matrix3, Vector3};
 
 /// An external load on the foot (calcn), in the ground frame, as OpenSim's ExternalForce:
 /// a force applied at a point plus a free torque.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ExternalLoad {
     pub force: [f64; 3],
     pub point: [f64; 3],

@@ -1,0 +1,657 @@
+//! The step pipeline of one leg, with no FMI in it:
+//!
+//! ```text
+//! q, qd, qdd, foot load ─► geometry (lengths, speeds, moment arms) ─► inverse dynamics tau
+//!     ─► muscle force bounds (tendon model, strength, fatigue) ─► static optimisation
+//!        (forces, activations, reserves) ─► joint reactions
+//!     ─► capacity LPs on the same bounds (maximal torques, accelerations, foot force)
+//!     ─► fatigue drive; on commit: the fatigue state advances over the step
+//! ```
+//!
+//! Pinocchio-style: the [`Model`] is immutable; a [`Leg`] holds it with every per-instance
+//! workspace preallocated, and what a caller keeps between calls is explicit: [`Inputs`],
+//! [`Params`] (fixed during a run), [`Outputs`] and [`Memory`] (what one step leaves to the
+//! next). [`Leg::evaluate`] computes the outputs of one instant, [`Leg::commit`] moves the
+//! memory over a step; neither allocates. The FMU (`crate::fmu`) only maps variables onto
+//! these types; examples, benches and tests call the same two functions.
+
+pub mod derivatives;
+
+use serde::{Deserialize, Serialize};
+
+use crate::analysis::{Carry, Criterion, SoSettings, StaticOptimization};
+use crate::capacity::simplex::{Basis, LpStatus};
+use crate::capacity::{
+    Capacity, CapacityInputs, CapacitySettings, CapacityStatus, CapacityWorkspace, Slot,
+};
+use crate::fatigue::{
+    DriveBasis, Fatigue, FatigueError, FatigueModel, MuscleGroup, ThreeCompartmentParams,
+};
+use crate::model::{ExternalLoad, Model, Workspace};
+use crate::solver::Status as SolverStatus;
+pub use derivatives::{Derivatives, History};
+
+/// What drives fatigue over a step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Exertion {
+    /// 0: the static optimisation's activations (the task).
+    #[default]
+    Task = 0,
+    /// 1: maximal effort about the coordinate with the largest `|Inputs::exertion|`: the
+    /// activations of that coordinate's maximal-torque LP, times the effort.
+    Maximal = 1,
+}
+
+impl TryFrom<i32> for Exertion {
+    type Error = String;
+    fn try_from(v: i32) -> Result<Self, String> {
+        match v {
+            0 => Ok(Exertion::Task),
+            1 => Ok(Exertion::Maximal),
+            _ => Err(format!("exertion = {v}: 0 (task) or 1 (maximal)")),
+        }
+    }
+}
+
+/// What changes from instant to instant.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Inputs {
+    /// All coordinates (pelvis first), rad or m, and their speeds and accelerations.
+    pub q: Vec<f64>,
+    pub qd: Vec<f64>,
+    pub qdd: Vec<f64>,
+    /// The load on the foot (ground frame).
+    pub load: ExternalLoad,
+    /// Hip axis, torque and acceleration ratios, foot direction of the capacity LPs.
+    pub capacity: CapacityInputs,
+    /// Per leg coordinate: the effort of a maximal exertion (sign: direction).
+    pub exertion: Vec<f64>,
+}
+
+/// Fixed during a run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Params {
+    pub derivatives: Derivatives,
+    pub so: SoSettings,
+    pub capacity: CapacitySettings,
+    /// Per-muscle scale of the maximum isometric force, and per muscle group.
+    pub strength: Vec<f64>,
+    pub group_strength: [f64; MuscleGroup::COUNT],
+    pub fatigue_model: FatigueModel,
+    pub exertion: Exertion,
+    /// Giat: the pH below which a muscle tires, as a fraction of its activation.
+    pub fatigue_threshold: f64,
+    pub three_compartment: Vec<ThreeCompartmentParams>,
+}
+
+/// What one instant gives.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Outputs {
+    /// Inverse dynamics per leg coordinate; geometry per muscle (moment arms muscle-major).
+    pub tau: Vec<f64>,
+    pub length: Vec<f64>,
+    pub speed: Vec<f64>,
+    pub moment_arm: Vec<f64>,
+    /// Static optimisation.
+    pub force: Vec<f64>,
+    pub activation: Vec<f64>,
+    pub fiber_length: Vec<f64>,
+    pub fmax: Vec<f64>,
+    pub reserve: Vec<f64>,
+    pub feasible: bool,
+    /// Reaction force and moment per leg joint (3 components each, ground frame).
+    pub reaction_force: Vec<f64>,
+    pub reaction_moment: Vec<f64>,
+    /// Capacity.
+    pub tau_max: Vec<f64>,
+    pub tau_min: Vec<f64>,
+    pub qdd_max: Vec<f64>,
+    pub qdd_min: Vec<f64>,
+    pub hip_axis_max_torque: f64,
+    pub torque_ratio_max: f64,
+    pub qdd_ratio_max: f64,
+    pub foot_max_force: f64,
+    pub foot_max_acceleration: f64,
+    pub foot_singular: bool,
+    pub capacity_feasible: bool,
+    /// Fatigue: force capacity (1 fresh) and Giat pH per muscle.
+    pub fatigue: Vec<f64>,
+    pub ph: Vec<f64>,
+}
+
+/// What a committed step leaves to the next: kept by the caller (the FMU state) so that a
+/// restored memory repeats the following steps bit for bit.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Memory {
+    /// q samples for `Derivatives::Estimated`.
+    pub history: History,
+    /// The previous step's activations (criterion 6).
+    pub carry: Carry,
+    /// The static optimisation's multipliers (warm start); `so_warm` false after criterion
+    /// 4, which leaves none.
+    pub so_lambda: Vec<f64>,
+    pub so_warm: bool,
+    /// The capacity LPs' warm-start bases: the running copy is the Leg's, this one is filled
+    /// by [`Leg::save`] and put back by [`Leg::restore`].
+    pub cap_bases: Vec<Basis>,
+    /// Fatigue state (`Fatigue::state`) now, and the drive the evaluation leaves for the
+    /// step that follows it.
+    pub fatigue_state: Vec<f64>,
+    pub drive: Vec<f64>,
+}
+
+/// Why an evaluation or a commit failed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepError {
+    /// The static optimisation's solver did not solve (status, criterion).
+    Solver {
+        time: f64,
+        status: SolverStatus,
+        criterion: Criterion,
+    },
+    /// The fatigue model refused the step.
+    Fatigue { time: f64, error: FatigueError },
+}
+
+impl std::fmt::Display for StepError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StepError::Solver {
+                time,
+                status,
+                criterion,
+            } => write!(
+                f,
+                "static optimisation failed at time {time}: solver status {status:?} (criterion {})",
+                *criterion as i32
+            ),
+            StepError::Fatigue { time, error } => write!(f, "at time {time}: {error}"),
+        }
+    }
+}
+
+/// Transitions an evaluation reports (each once, when it happens, not every step).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Report {
+    /// The muscles stopped being able to produce the motion (reserves above tolerance).
+    pub became_infeasible: bool,
+    /// A capacity LP stopped having a solution.
+    pub capacity_became_infeasible: bool,
+    /// The foot force or acceleration LP became unbounded.
+    pub foot_became_singular: bool,
+}
+
+impl Report {
+    pub fn is_clean(&self) -> bool {
+        *self == Report::default()
+    }
+}
+
+/// One leg: the immutable model and its per-instance workspaces.
+pub struct Leg {
+    model: Model,
+    ws: Workspace,
+    so: StaticOptimization,
+    cap: Capacity,
+    cws: CapacityWorkspace,
+    fatigue: Fatigue,
+    /// Per muscle: its group's index, and muscle × group strength of this step.
+    group: Vec<usize>,
+    strength_eff: Vec<f64>,
+    /// Estimated qd, qdd (`Derivatives::Estimated`).
+    est_qd: Vec<f64>,
+    est_qdd: Vec<f64>,
+    fatigue_scratch: Vec<f64>,
+}
+
+impl Leg {
+    /// Fails for muscles outside the fatigue groups (defined for gait2392's muscles).
+    pub fn new(model: Model) -> Result<Leg, String> {
+        let names: Vec<&str> = model.muscles.iter().map(|m| m.name.as_str()).collect();
+        let fatigue = Fatigue::new(&names, FatigueModel::None)
+            .map_err(|e| format!("{e} (fatigue groups are defined for gait2392's muscles)"))?;
+        let cap = Capacity::new(&model);
+        let nc = model.n_coordinates();
+        let nm = model.muscles.len();
+        Ok(Leg {
+            ws: Workspace::new(&model),
+            so: StaticOptimization::new(&model),
+            cws: cap.workspace(),
+            cap,
+            group: (0..nm).map(|i| fatigue.group(i).index()).collect(),
+            strength_eff: vec![1.0; nm],
+            est_qd: vec![0.0; nc],
+            est_qdd: vec![0.0; nc],
+            fatigue_scratch: vec![0.0; nm],
+            fatigue,
+            model,
+        })
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Inputs at rest: zeros, capacity directions "not asked" (zero).
+    pub fn inputs(&self) -> Inputs {
+        let nc = self.model.n_coordinates();
+        let mut capacity = CapacityInputs::new(&self.model);
+        capacity.hip_axis = [0.0; 3];
+        capacity.foot_direction = [0.0; 3];
+        capacity.torque_ratio.fill(0.0);
+        capacity.acceleration_ratio.fill(0.0);
+        Inputs {
+            q: vec![0.0; nc],
+            qd: vec![0.0; nc],
+            qdd: vec![0.0; nc],
+            load: ExternalLoad::default(),
+            capacity,
+            exertion: vec![0.0; self.model.n_leg()],
+        }
+    }
+
+    /// The library defaults (OpenSim's criterion, rigid tendon, no fatigue, the groups'
+    /// published three-compartment rates).
+    pub fn params(&self) -> Params {
+        let nm = self.model.muscles.len();
+        Params {
+            derivatives: Derivatives::Inputs,
+            so: SoSettings::default(),
+            capacity: CapacitySettings::new(&self.model),
+            strength: vec![1.0; nm],
+            group_strength: [1.0; MuscleGroup::COUNT],
+            fatigue_model: FatigueModel::None,
+            exertion: Exertion::Task,
+            fatigue_threshold: self.fatigue.fatigue_threshold(),
+            three_compartment: (0..nm)
+                .map(|i| *self.fatigue.three_compartment_params(i))
+                .collect(),
+        }
+    }
+
+    pub fn outputs(&self) -> Outputs {
+        let nl = self.model.n_leg();
+        let nm = self.model.muscles.len();
+        let nj = self.model.joints.len() - 1;
+        Outputs {
+            tau: vec![0.0; nl],
+            length: vec![0.0; nm],
+            speed: vec![0.0; nm],
+            moment_arm: vec![0.0; nm * nl],
+            force: vec![0.0; nm],
+            activation: vec![0.0; nm],
+            fiber_length: vec![0.0; nm],
+            fmax: vec![0.0; nm],
+            reserve: vec![0.0; nl],
+            feasible: true,
+            reaction_force: vec![0.0; 3 * nj],
+            reaction_moment: vec![0.0; 3 * nj],
+            tau_max: vec![0.0; nl],
+            tau_min: vec![0.0; nl],
+            qdd_max: vec![0.0; nl],
+            qdd_min: vec![0.0; nl],
+            hip_axis_max_torque: 0.0,
+            torque_ratio_max: 0.0,
+            qdd_ratio_max: 0.0,
+            foot_max_force: 0.0,
+            foot_max_acceleration: 0.0,
+            foot_singular: false,
+            capacity_feasible: true,
+            fatigue: vec![1.0; nm],
+            ph: self.fatigue.ph().to_vec(),
+        }
+    }
+
+    /// The memory of a fresh leg (no step taken, muscles rested).
+    pub fn memory(&self) -> Memory {
+        let nm = self.model.muscles.len();
+        Memory {
+            history: History::new(self.model.n_coordinates()),
+            carry: Carry::new(nm),
+            so_lambda: vec![0.0; self.model.n_leg()],
+            so_warm: false,
+            cap_bases: self.cws.bases().to_vec(),
+            fatigue_state: self.fatigue.state().to_vec(),
+            drive: vec![0.0; nm],
+        }
+    }
+
+    /// Puts the fatigue parameters into the fatigue model (before the first evaluation and
+    /// after a restore). Values outside the model's ranges keep the model's (the FMU's
+    /// parameter bounds are those ranges).
+    pub fn configure(&mut self, params: &Params) {
+        self.fatigue.set_model(params.fatigue_model);
+        // The three-compartment target load is a fraction of the fresh maximum: the SO's
+        // activations are fractions of the fatigued one (their bounds carry the capacity), a
+        // maximal effort e is e of the fresh maximum.
+        self.fatigue.set_drive_basis(match params.exertion {
+            Exertion::Task => DriveBasis::Remaining,
+            Exertion::Maximal => DriveBasis::Fresh,
+        });
+        let _ = self.fatigue.set_fatigue_threshold(params.fatigue_threshold);
+        for (i, p) in params.three_compartment.iter().enumerate() {
+            let _ = self.fatigue.set_three_compartment_params(i, *p);
+        }
+    }
+
+    /// Forgets every warm start and rests the muscles.
+    pub fn reset(&mut self) {
+        self.so.reset();
+        self.cws.reset_bases();
+        self.fatigue.reset();
+    }
+
+    /// Copies what lives in the workspaces into `memory` (before it is saved).
+    pub fn save(&self, memory: &mut Memory) {
+        memory.cap_bases.clone_from_slice(self.cws.bases());
+    }
+
+    /// Continues from `memory` (a restored state): warm starts and fatigue.
+    pub fn restore(&mut self, params: &Params, memory: &Memory) {
+        self.cws.set_bases(&memory.cap_bases);
+        // Checked when decoded; a memory taken from this leg is valid.
+        if self.fatigue.set_state(&memory.fatigue_state).is_err() {
+            self.fatigue.reset();
+        }
+        self.configure(params);
+        // The solver continues from the multipliers it had when the memory was taken.
+        let n = self.model.muscles.len() + self.model.n_leg();
+        if !memory.so_warm || self.so.set_warm_start(n, &memory.so_lambda).is_err() {
+            self.so.reset();
+        }
+    }
+
+    /// Whether `memory` fits this leg and the fatigue model takes its state.
+    pub fn check_memory(&self, memory: &Memory) -> Result<(), String> {
+        let (nc, nl, nm) = (
+            self.model.n_coordinates(),
+            self.model.n_leg(),
+            self.model.muscles.len(),
+        );
+        if !memory.history.is_valid(nc)
+            || memory.carry.activation.len() != nm
+            || memory.so_lambda.len() != nl
+            || memory.cap_bases.len() != self.cws.bases().len()
+            || memory.drive.len() != nm
+        {
+            return Err("memory does not fit this model".into());
+        }
+        self.fatigue
+            .clone()
+            .set_state(&memory.fatigue_state)
+            .map_err(|e| e.to_string())
+    }
+
+    /// The outputs of instant `time` from `inputs`, with what the previous step left in
+    /// `memory` (its activations; the multipliers and the drive are updated in it).
+    /// Allocates nothing (criterion 4 excepted: Clarabel).
+    pub fn evaluate(
+        &mut self,
+        time: f64,
+        inputs: &Inputs,
+        params: &Params,
+        memory: &mut Memory,
+        out: &mut Outputs,
+    ) -> Result<Report, StepError> {
+        let (qd, qdd) = match params.derivatives {
+            Derivatives::Estimated => {
+                memory
+                    .history
+                    .estimate(time, &inputs.q, &mut self.est_qd, &mut self.est_qdd);
+                (&self.est_qd, &self.est_qdd)
+            }
+            Derivatives::Inputs => (&inputs.qd, &inputs.qdd),
+        };
+        self.model
+            .evaluate(&mut self.ws, &inputs.q, qd, qdd, &inputs.load);
+        // Fatigue of the current state: its capacity scales the active forces of this step.
+        self.fatigue.capacity_into(&mut out.fatigue);
+        out.ph.copy_from_slice(self.fatigue.ph());
+        self.so.active_scale.copy_from_slice(&out.fatigue);
+        for (m, k) in self.strength_eff.iter_mut().enumerate() {
+            *k = params.strength[m] * params.group_strength[self.group[m]];
+        }
+        for (from, to) in [
+            (&self.ws.tau, &mut out.tau),
+            (&self.ws.length, &mut out.length),
+            (&self.ws.speed, &mut out.speed),
+            (&self.ws.moment_arm, &mut out.moment_arm),
+        ] {
+            to.copy_from_slice(from);
+        }
+        let mut report = Report::default();
+        self.solve_muscles(time, params, memory, out, &mut report)?;
+        let status = self.solve_capacity(inputs, params, out);
+        self.fatigue_drive(inputs, params, memory, out);
+        report.capacity_became_infeasible = out.capacity_feasible && !status.feasible;
+        report.foot_became_singular = !out.foot_singular && status.foot_singular;
+        out.capacity_feasible = status.feasible;
+        out.foot_singular = status.foot_singular;
+        Ok(report)
+    }
+
+    /// Commits the instant `time` just evaluated (outputs `out`) and moves over the step
+    /// to `time + h`: the q sample, the activations, and the fatigue state under the drive
+    /// the evaluation left.
+    pub fn commit(
+        &mut self,
+        time: f64,
+        h: f64,
+        inputs: &Inputs,
+        out: &Outputs,
+        memory: &mut Memory,
+    ) -> Result<(), StepError> {
+        memory.history.commit(time, &inputs.q);
+        memory.carry.activation.copy_from_slice(&out.activation);
+        memory.carry.time = Some(time);
+        if self.fatigue.model() != FatigueModel::None {
+            self.fatigue
+                .advance(h, &memory.drive, &mut self.fatigue_scratch)
+                .map_err(|error| StepError::Fatigue { time, error })?;
+            memory.fatigue_state.copy_from_slice(self.fatigue.state());
+        }
+        Ok(())
+    }
+
+    /// Static optimisation and joint reactions (after the model).
+    fn solve_muscles(
+        &mut self,
+        time: f64,
+        params: &Params,
+        memory: &mut Memory,
+        out: &mut Outputs,
+        report: &mut Report,
+    ) -> Result<(), StepError> {
+        let status = self.so.solve(
+            &self.model,
+            &self.ws,
+            &params.so,
+            memory.carry.previous(time).as_ref(),
+            &self.strength_eff,
+        );
+        if !status.is_solved() {
+            return Err(StepError::Solver {
+                time,
+                status,
+                criterion: params.so.criterion,
+            });
+        }
+        // Criterion 4 goes through Clarabel and leaves no multipliers to warm-start from.
+        let lambda = self.so.warm_start();
+        memory.so_warm = lambda.len() == memory.so_lambda.len();
+        if memory.so_warm {
+            memory.so_lambda.copy_from_slice(lambda);
+        }
+        self.model.joint_reactions(&mut self.ws, &self.so.force);
+        for (from, to) in [
+            (&self.so.force, &mut out.force),
+            (&self.so.activation, &mut out.activation),
+            (&self.so.fiber_length, &mut out.fiber_length),
+            (&self.so.fmax, &mut out.fmax),
+            (&self.so.reserve, &mut out.reserve),
+        ] {
+            to.copy_from_slice(from);
+        }
+        for j in 1..self.model.joints.len() {
+            for k in 0..3 {
+                out.reaction_force[3 * (j - 1) + k] = self.ws.reaction_force[j][k];
+                out.reaction_moment[3 * (j - 1) + k] = self.ws.reaction_moment[j][k];
+            }
+        }
+        report.became_infeasible = out.feasible && !self.so.feasible;
+        out.feasible = self.so.feasible;
+        Ok(())
+    }
+
+    /// The capacity LPs on the static optimisation's force bounds of this step, so strength
+    /// and fatigue act on both alike.
+    fn solve_capacity(
+        &mut self,
+        inputs: &Inputs,
+        params: &Params,
+        out: &mut Outputs,
+    ) -> CapacityStatus {
+        // The accelerations the model was evaluated with (inputs or estimate).
+        let qdd = match params.derivatives {
+            Derivatives::Estimated => &self.est_qdd,
+            Derivatives::Inputs => &inputs.qdd,
+        };
+        let rigid = params.so.tendon == crate::analysis::TendonMode::Rigid;
+        for i in 0..self.model.muscles.len() {
+            // The rigid-tendon SO leaves passive force out (as OpenSim's); capacity keeps it.
+            let p = if rigid {
+                self.strength_eff[i] * self.cap.muscles[i].rigid_passive_force(self.ws.length[i])
+            } else {
+                0.0
+            };
+            self.cws.f_min[i] = self.so.fmin[i] + p;
+            self.cws.f_max[i] = self.so.fmax[i] + p;
+        }
+        self.cws
+            .record(maximal_exertion(inputs, params).map(|(l, e)| {
+                if e > 0.0 {
+                    Slot::TauMax(l)
+                } else {
+                    Slot::TauMin(l)
+                }
+            }));
+        let status = self.cap.compute(
+            &self.model,
+            &self.ws,
+            &inputs.load,
+            &inputs.capacity,
+            &params.capacity,
+            qdd,
+            &mut self.cws,
+        );
+        let o = &self.cws.out;
+        out.tau_max.copy_from_slice(&o.tau_max);
+        out.tau_min.copy_from_slice(&o.tau_min);
+        out.qdd_max.copy_from_slice(&o.qdd_max);
+        out.qdd_min.copy_from_slice(&o.qdd_min);
+        out.hip_axis_max_torque = o.hip_axis_max_torque;
+        out.torque_ratio_max = o.torque_ratio_max;
+        out.qdd_ratio_max = o.qdd_ratio_max;
+        out.foot_max_force = o.foot_max_force;
+        out.foot_max_acceleration = o.foot_max_acceleration;
+        status
+    }
+
+    /// What drives fatigue over the coming step: the task's activations, or those of the
+    /// maximal-torque LP (back from its forces through the affine force model) times the
+    /// effort.
+    fn fatigue_drive(&self, inputs: &Inputs, params: &Params, memory: &mut Memory, out: &Outputs) {
+        let drive = &mut memory.drive;
+        match (
+            params.exertion,
+            maximal_exertion(inputs, params),
+            self.cws.recorded(),
+        ) {
+            (Exertion::Task, _, _) => drive.copy_from_slice(&out.activation),
+            (Exertion::Maximal, Some((_, e)), Some(x)) => {
+                for (i, d) in drive.iter_mut().enumerate() {
+                    let amin = self.cap.muscles[i].minimum_activation;
+                    let span = self.cws.f_max[i] - self.cws.f_min[i];
+                    let u = if span > 0.0 {
+                        ((x[i] - self.cws.f_min[i]) / span).clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                    *d = e.abs() * (amin + (1.0 - amin) * u);
+                }
+            }
+            _ => drive.fill(0.0),
+        }
+    }
+
+    /// The text of the transitions in `report` at `time` (for a log; allocates).
+    pub fn describe(
+        &self,
+        report: &Report,
+        time: f64,
+        params: &Params,
+        out: &Outputs,
+    ) -> Vec<String> {
+        let mut msgs = Vec::new();
+        let legs = self.model.leg_coordinates();
+        if report.became_infeasible {
+            let tol = params.so.reserve_tolerance;
+            let mut msg = format!(
+                "at time {time} the muscles cannot produce the motion; reserves above reserve_tolerance = {tol} N.m at"
+            );
+            for (c, r) in legs.iter().zip(&out.reserve) {
+                if r.abs() >= tol {
+                    msg.push_str(&format!(" {} ({r:.3} N.m)", c.name));
+                }
+            }
+            msgs.push(msg);
+        }
+        if report.capacity_became_infeasible {
+            let mut msg = format!(
+                "at time {time} a capacity LP has no solution; reported as 0 with capacity.feasible = false:"
+            );
+            for (k, info) in self.cws.lp_info.iter().enumerate() {
+                if matches!(info.status, LpStatus::Optimal | LpStatus::Unsolved) {
+                    continue;
+                }
+                let Some(slot) = Slot::from_index(k, legs.len()) else {
+                    continue;
+                };
+                let name = match slot {
+                    Slot::TauMax(c) => format!("tau_max.{}", legs[c].name),
+                    Slot::TauMin(c) => format!("tau_min.{}", legs[c].name),
+                    Slot::QddMax(c) => format!("qdd_max.{}", legs[c].name),
+                    Slot::QddMin(c) => format!("qdd_min.{}", legs[c].name),
+                    Slot::HipAxis => "hip_axis.max_torque".into(),
+                    Slot::TorqueRatio => "torque_ratio.max".into(),
+                    Slot::QddRatio => "qdd_ratio.max".into(),
+                    Slot::FootForce => "foot.max_force".into(),
+                    Slot::FootAcceleration => "foot.max_acceleration".into(),
+                };
+                msg.push_str(&format!(" {name} ({:?})", info.status));
+            }
+            msgs.push(msg);
+        }
+        if report.foot_became_singular {
+            msgs.push(format!(
+                "at time {time} the foot force or acceleration LP is unbounded (singular posture, straight knee?): reported at its cap ({} N, {} m/s2) with foot.singular = true",
+                params.capacity.foot_force_cap, params.capacity.foot_acceleration_cap
+            ));
+        }
+        msgs
+    }
+}
+
+/// Maximal exertion: the leg coordinate with the largest `|exertion|` and its effort.
+fn maximal_exertion(inputs: &Inputs, params: &Params) -> Option<(usize, f64)> {
+    if params.exertion != Exertion::Maximal {
+        return None;
+    }
+    let mut best: Option<(usize, f64)> = None;
+    for (l, &e) in inputs.exertion.iter().enumerate() {
+        if e != 0.0 && best.is_none_or(|(_, b)| e.abs() > b.abs()) {
+            best = Some((l, e));
+        }
+    }
+    best
+}

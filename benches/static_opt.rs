@@ -72,7 +72,7 @@ fn main() {
     let mut c5 = f64::NAN;
     for crit in 1..=6 {
         let settings = SoSettings {
-            criterion: Criterion::from_code(crit).unwrap(),
+            criterion: Criterion::try_from(crit).unwrap(),
             ..Default::default()
         };
         let mut so = StaticOptimization::new(&model);

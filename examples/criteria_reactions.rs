@@ -44,7 +44,7 @@ fn main() -> Result<(), String> {
         write!(out, "{t}").unwrap();
         for (k, (so, carry)) in sos.iter_mut().zip(&mut carries).enumerate() {
             let settings = SoSettings {
-                criterion: Criterion::from_code(k as i32 + 1).unwrap(),
+                criterion: Criterion::try_from(k as i32 + 1).unwrap(),
                 ..Default::default()
             };
             let st = so.solve(&model, &ws, &settings, carry.previous(t).as_ref(), &ones);

@@ -147,8 +147,8 @@ fn model_none_keeps_full_capacity() {
     assert!(cap.iter().all(|&c| c == 1.0));
     assert_eq!(f.state(), &rest[..]);
     assert_eq!(
-        FatigueModel::from_index(2),
-        Some(FatigueModel::ThreeCompartment)
+        FatigueModel::try_from(2),
+        Ok(FatigueModel::ThreeCompartment)
     );
-    assert_eq!(FatigueModel::from_index(3), None);
+    assert!(FatigueModel::try_from(3).is_err());
 }

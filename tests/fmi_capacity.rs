@@ -111,7 +111,7 @@ fn outputs_equal_the_library_in_both_modes() {
         let mut so = StaticOptimization::new(&model);
         let mut cws = cap.workspace();
         let mut settings = CapacitySettings::new(&model);
-        settings.mode = CapacityMode::from_index(mode as i64).unwrap();
+        settings.mode = CapacityMode::try_from(mode).unwrap();
         let mut inputs = CapacityInputs::new(&model);
         inputs.torque_ratio = vec![1.0, 0.2, 0.0, -0.5, 0.3, 0.0, 0.0];
         inputs.acceleration_ratio = vec![1.0, 0.0, 0.0, -1.0, 0.5, 0.0, 0.0];

@@ -41,7 +41,7 @@ fn static_optimization_allocates_nothing() {
         (5, TendonMode::Compliant),
     ] {
         let settings = SoSettings {
-            criterion: Criterion::from_code(crit).unwrap(),
+            criterion: Criterion::try_from(crit).unwrap(),
             tendon,
             ..Default::default()
         };

@@ -151,7 +151,7 @@ fn every_criterion_balances_torque_on_every_row() {
     let ones = vec![1.0; m.muscles.len()];
     for crit in 1..=6 {
         let settings = SoSettings {
-            criterion: Criterion::from_code(crit).unwrap(),
+            criterion: Criterion::try_from(crit).unwrap(),
             ..Default::default()
         };
         let mut so = StaticOptimization::new(m);
@@ -196,7 +196,7 @@ fn kernel_solutions_match_clarabel_on_the_trial() {
     let ones = vec![1.0; m.muscles.len()];
     for (crit, p) in [(1, 2.0), (2, 2.0), (3, 2.0), (5, 2.0), (5, 3.0), (6, 2.0)] {
         let settings = SoSettings {
-            criterion: Criterion::from_code(crit).unwrap(),
+            criterion: Criterion::try_from(crit).unwrap(),
             activation_exponent: p,
             ..Default::default()
         };
@@ -293,7 +293,7 @@ fn compliant_tendon_works_over_the_whole_trial() {
         let mut runs = Vec::new();
         for tendon in [TendonMode::Rigid, TendonMode::Compliant] {
             let settings = SoSettings {
-                criterion: Criterion::from_code(crit).unwrap(),
+                criterion: Criterion::try_from(crit).unwrap(),
                 tendon,
                 ..Default::default()
             };

@@ -9,7 +9,7 @@ use crate::model::{Model, Workspace, PELVIS_DOF};
 use nalgebra::{Matrix3, Vector3};
 
 /// Most leg coordinates the capacity code takes (the Delp leg has seven).
-pub const MAX_LEG: usize = 10;
+pub use crate::model::MAX_LEG;
 
 /// Leg mass matrix, row-major `n_leg × n_leg` in `[f64; MAX_LEG²]`.
 pub type MassMatrix = [f64; MAX_LEG * MAX_LEG];

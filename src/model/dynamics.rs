@@ -7,7 +7,7 @@
 //! InverseDynamicsSolver returns it.
 use super::kinematics::v3;
 use super::{ExternalLoad, Model, Workspace, PELVIS_DOF};
-use nalgebra::Matrix3;
+use nalgebra::{Matrix3, Vector3};
 
 impl Model {
     /// Name of the body the external foot load is applied to.
@@ -21,8 +21,12 @@ impl Model {
     /// Generalized forces at the leg coordinates into `ws.tau` (after kinematics).
     pub fn inverse_dynamics(&self, ws: &mut Workspace, load: &ExternalLoad) {
         let g = v3(&self.gravity);
-        let foot = self.foot_body();
+        let foot = ws.foot;
         let nb = self.bodies.len();
+        // Each body's subtree load accumulates as its children finish (children follow their
+        // parent in the body list, so a reverse walk meets every child before its parent).
+        ws.force.iter_mut().for_each(|f| *f = Vector3::zeros());
+        ws.moment.iter_mut().for_each(|m| *m = Vector3::zeros());
         for b in (0..nb).rev() {
             let body = &self.bodies[b];
             let st = ws.bodies[b];
@@ -40,17 +44,13 @@ impl Model {
                 n -= (v3(&load.point) - c).cross(&fe) + v3(&load.torque);
             }
             let o = ws.joints[b].origin;
-            let mut moment = n + (c - o).cross(&f);
-            let mut force = f;
-            // Children follow their parent in the body list; add their subtree loads.
-            for ch in b + 1..nb {
-                if self.joints[ch].parent == Some(b) {
-                    force += ws.force[ch];
-                    moment += ws.moment[ch] + (ws.joints[ch].origin - o).cross(&ws.force[ch]);
-                }
+            ws.force[b] += f;
+            ws.moment[b] += n + (c - o).cross(&f);
+            if let Some(p) = self.joints[b].parent {
+                let (fb, mb) = (ws.force[b], ws.moment[b]);
+                ws.force[p] += fb;
+                ws.moment[p] += mb + (o - ws.joints[p].origin).cross(&fb);
             }
-            ws.force[b] = force;
-            ws.moment[b] = moment;
         }
         ws.tau.iter_mut().for_each(|t| *t = 0.0);
         for b in 0..nb {

@@ -21,7 +21,7 @@ mod workspace;
 use serde::{Deserialize, Serialize};
 
 pub use functions::Function;
-pub use workspace::{ExternalLoad, Workspace};
+pub use workspace::{ExternalLoad, Workspace, MAX_LEG};
 
 use crate::muscle::ThelenParams;
 

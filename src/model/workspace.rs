@@ -81,6 +81,8 @@ pub struct Workspace {
     /// subtree needs.
     pub(crate) force: Vec<Vector3<f64>>,
     pub(crate) moment: Vec<Vector3<f64>>,
+    /// The body the foot load acts on (found once, by name).
+    pub(crate) foot: usize,
 }
 
 impl Workspace {
@@ -112,6 +114,7 @@ impl Workspace {
             dldq: vec![0.0; nl],
             force: vec![Vector3::zeros(); nb],
             moment: vec![Vector3::zeros(); nb],
+            foot: model.foot_body(),
         }
     }
 

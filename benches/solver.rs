@@ -56,7 +56,7 @@ fn run_kernel(seq: &LegSequence, steps: usize, warm: bool, cost: Cost) -> Run {
     let mut ls = vec![0u32; steps];
     let mut p = seq.base.clone();
     for _pass in 0..3 {
-        let mut solver = DualSolver::new(shape.0, shape.1, settings);
+        let mut solver = DualSolver::new(shape.0, shape.1, settings).unwrap();
         for k in 0..steps {
             seq.step_into(k, &mut p);
             let prob = p.view();

@@ -1,12 +1,14 @@
 //! Static optimisation: the muscle forces and reserve torques that reproduce this step's
 //! inverse-dynamics torques, `R(q) F + r = tau`, within the muscles' force bounds, minimising
-//! a recruitment criterion (papers 000 Appendix 1, 001 Table 1 and section 4, 003).
+//! a recruitment criterion (Komura et al. 1999, Appendix 1; the criteria of Table 1 and the
+//! physiological approach of section 4 of "Influence of muscle recruitment criteria on joint
+//! reaction forces during human gait"; Crowninshield and Brand 1981 for sum a^p).
 //!
 //! Each muscle's tendon force is affine in its activation, `F = F0 + a S`:
 //! - rigid tendon (`tendon` 0, OpenSim's StaticOptimization with muscle physiology):
 //!   `F0 = 0`, `S` = the active fiber force at full activation at the current fiber length and
 //!   velocity along the tendon; passive fiber force is left out, as OpenSim does;
-//! - compliant tendon (`tendon` 1, paper 000 eq. 13): the fiber-tendon equilibrium forces at
+//! - compliant tendon (`tendon` 1, Komura et al. 1999 eq. 13): the fiber-tendon equilibrium forces at
 //!   minimum and full activation (passive force included) joined by a line in activation. Each
 //!   equilibrium shares this step's lengthening speed between tendon and fiber by their
 //!   stiffnesses, as OpenSim's `equilibrateMuscles` does (`FiberVelocity::StiffnessSplit`):
@@ -40,7 +42,8 @@ pub enum Criterion {
     /// 5: sum a^p; with the rigid tendon and p = 2, OpenSim's criterion.
     SumActivationP = 5,
     /// 6: criterion 5 inside the activations first-order activation dynamics can reach from
-    /// the previous step's within the step (paper 001 section 4).
+    /// the previous step's within the step (the physiological approach of the gait
+    /// recruitment-criteria study, section 4).
     Physiological = 6,
 }
 
@@ -88,7 +91,7 @@ pub struct SoSettings {
     pub tendon: TendonMode,
     /// p of criterion 5 and 6.
     pub activation_exponent: f64,
-    /// N/m^2 (criterion 3); paper 000 uses 25 N/cm^2.
+    /// N/m^2 (criterion 3); Komura et al. 1999 use 25 N/cm^2.
     pub specific_tension: f64,
     /// Optimal torque of each reserve actuator (N m).
     pub reserve_torque: f64,
@@ -161,7 +164,7 @@ impl StaticOptimization {
                 .iter()
                 .map(|mu| Thelen::new(&mu.params))
                 .collect(),
-            solver: DualSolver::new(n, m, Settings::default()),
+            solver: DualSolver::new(n, m, Settings::default()).expect("default settings are valid"),
             a: vec![0.0; m * n],
             b: vec![0.0; m],
             lower: vec![0.0; n],

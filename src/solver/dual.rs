@@ -113,13 +113,11 @@ pub struct DualSolver {
 }
 
 impl DualSolver {
-    /// Workspace for problems with up to `n` variables and `m` equality rows.
-    /// Panics if `settings` are invalid (a programming error, not a data error).
-    pub fn new(n: usize, m: usize, settings: Settings) -> Self {
-        if let Err(e) = settings.validate() {
-            panic!("invalid solver settings: {e}");
-        }
-        DualSolver {
+    /// Workspace for problems with up to `n` variables and `m` equality rows; refuses
+    /// invalid `settings` (as Clarabel's settings builder does).
+    pub fn new(n: usize, m: usize, settings: Settings) -> Result<Self, &'static str> {
+        settings.validate()?;
+        Ok(DualSolver {
             settings,
             n_cap: n,
             m_cap: m,
@@ -138,7 +136,7 @@ impl DualSolver {
             xp: vec![0.0; n],
             rp: vec![0.0; m],
             info: SolveInfo::default(),
-        }
+        })
     }
 
     pub fn settings(&self) -> &Settings {

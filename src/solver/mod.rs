@@ -1,10 +1,12 @@
-//! Optimisation kernels: static optimisation QP and the capacity linear programs.
+//! Optimisation kernels: the static optimisation's QP, and the linear programs' reference.
 //!
 //! - [`DualSolver`]: the per-step static-optimisation kernel, an exact dual Newton method on
 //!   the equality multipliers; allocation-free after construction, warm-started.
 //! - [`cost`]: the separable strictly convex costs it accepts (`w x²`, `w |x|^p`, or your own).
 //! - [`reference`]: the same problem through Clarabel (interior point), for tests and benches.
-//! - [`lp`]: linear programs through Clarabel (capacity features) and the box-only fast path.
+//! - [`lp`]: linear programs through Clarabel: criterion 4's min-max, and the reference the
+//!   capacity LPs are tested against (those run on the warm-started bounded dual simplex of
+//!   `crate::capacity::simplex`), with the box-only fast path.
 //! - [`testgen`]: deterministic synthetic problems of the leg's shape.
 //!
 //! ```
@@ -15,7 +17,7 @@
 //! let a = [40.0, 25.0, 1.0]; // column-major 1 × 3
 //! let (lower, upper) = ([0.0, 0.0, -100.0], [1.0, 1.0, 100.0]);
 //! let w = [1.0; 3];
-//! let mut solver = DualSolver::new(3, 1, Settings::default()); // once, sized for the model
+//! let mut solver = DualSolver::new(3, 1, Settings::default()).unwrap(); // once, sized for the model
 //! let prob = Problem::new(1, 3, &a, &[30.0], &lower, &upper);
 //! assert_eq!(solver.solve(&prob, &QuadraticCost::new(&w)), Status::Solved);
 //! let x = solver.x();

@@ -5,10 +5,11 @@
 //! Per step: `Capacity::muscle_bounds` (compliant equilibrium at the current lengths and
 //! speeds) and `Capacity::compute` in mode 0 (14 closed-form torques and accelerations, 5 LPs)
 //! and mode 1 (33 LPs), each warm-started from the previous step.
-use myofmu::analysis::{Carry, SoSettings, StaticOptimization, TendonMode};
+use myofmu::analysis::{SoSettings, TendonMode};
 use myofmu::capacity::{
     Capacity, CapacityInputs, CapacityMode, CapacitySettings, FiberVelocityScheme, Slot,
 };
+use myofmu::leg::Leg;
 use myofmu::model::{ExternalLoad, Model, Workspace};
 use myofmu::solver::lp::maximise_linear;
 use myofmu::solver::reference::default_settings;
@@ -171,57 +172,47 @@ fn main() {
         );
     }
 
-    // What the FMU does each step: static optimisation (criterion 5) gives the force bounds,
-    // the capacity adds the passive force (rigid tendon) and solves its LPs.
-    println!(
-        "  as in the FMU (bounds from the static optimisation, criterion 5), median per step:"
-    );
+    // What the FMU does each step: the whole pipeline (`Leg::evaluate`: geometry, inverse
+    // dynamics, the static optimisation's bounds and solve, joint reactions, every capacity
+    // output on those bounds, the fatigue drive), then `Leg::commit`.
+    println!("  the whole step as in the FMU (myofmu::leg, criterion 5), median per step:");
     for tendon in [TendonMode::Rigid, TendonMode::Compliant] {
         for mode in [CapacityMode::OthersFree, CapacityMode::KeepTask] {
-            let mut settings = CapacitySettings::new(&model);
-            settings.mode = mode;
-            let so_settings = SoSettings {
+            let mut leg = Leg::new(model.clone()).unwrap();
+            let mut params = leg.params();
+            params.so = SoSettings {
                 tendon,
                 reserve_tolerance: 1e6,
                 ..SoSettings::default()
             };
-            let mut so = StaticOptimization::new(&model);
-            let mut carry = Carry::new(cap.n_muscles);
-            let mut cws = cap.workspace();
-            let (mut tso, mut tcap) = (Vec::new(), Vec::new());
+            params.capacity.mode = mode;
+            leg.configure(&params);
+            let mut li = leg.inputs();
+            li.capacity = inputs.clone();
+            li.load = load;
+            let mut out = leg.outputs();
+            let mut times = Vec::new();
             for _pass in 0..3 {
-                carry.clear();
+                leg.reset();
+                let mut mem = leg.memory();
                 for (k, (q, qd, qdd)) in steps.iter().enumerate() {
                     let t = k as f64 * 1e-3;
-                    model.evaluate(&mut ws, q, qd, qdd, &load);
+                    li.q.copy_from_slice(q);
+                    li.qd.copy_from_slice(qd);
+                    li.qdd.copy_from_slice(qdd);
                     let s0 = Instant::now();
-                    let prev = carry.previous(t);
-                    so.solve(&model, &ws, &so_settings, prev.as_ref(), &strength);
-                    let s1 = Instant::now();
-                    for i in 0..cap.n_muscles {
-                        let p = if tendon == TendonMode::Rigid {
-                            cap.muscles[i].rigid_passive_force(ws.length[i])
-                        } else {
-                            0.0
-                        };
-                        cws.f_min[i] = so.fmin[i] + p;
-                        cws.f_max[i] = so.fmax[i] + p;
-                    }
-                    cap.compute(&model, &ws, &load, &inputs, &settings, qdd, &mut cws);
-                    let s2 = Instant::now();
-                    black_box(&cws.out);
-                    carry.commit(&so, t);
-                    tso.push((s1 - s0).as_secs_f64());
-                    tcap.push((s2 - s1).as_secs_f64());
+                    leg.evaluate(t, &li, &params, &mut mem, &mut out).unwrap();
+                    leg.commit(t, 1e-3, &li, &out, &mut mem).unwrap();
+                    times.push(s0.elapsed().as_secs_f64());
+                    black_box(&out);
                 }
             }
             println!(
-                "    tendon {tendon:?}, mode {} ({mode:?}): static optimisation {:.1} us, all \
-                 capacity outputs {:.1} us (p90 {:.1})",
+                "    tendon {tendon:?}, mode {} ({mode:?}): {:.1} us (p90 {:.1}, p99 {:.1})",
                 mode as u8,
-                1e6 * percentile(&mut tso, 0.5),
-                1e6 * percentile(&mut tcap.clone(), 0.5),
-                1e6 * percentile(&mut tcap, 0.9),
+                1e6 * percentile(&mut times.clone(), 0.5),
+                1e6 * percentile(&mut times.clone(), 0.9),
+                1e6 * percentile(&mut times, 0.99),
             );
         }
     }

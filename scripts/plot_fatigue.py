@@ -2,7 +2,7 @@
 """Plot the fatigue models' test output (SI units).
 
 Reads target/fatigue/giat_fig18.csv and target/fatigue/three_compartment.csv, written by
-`cargo test --test fatigue_giat --test fatigue_three_compartment`, and writes
+`cargo test --release --test fatigue`, and writes
 target/fatigue/fatigue.png: Komura et al. (1999) Figure 18 (normalised force during the
 fatigue and the recovery phase of the Giat pH model) and the three-compartment model's
 compartments for a knee extensor (sustained 50 %, rest, then 5 s on / 5 s off).

@@ -6,8 +6,14 @@
 //! running FMU cannot disagree. It may therefore use only std and serde_json, and the fatigue
 //! groups file (std only), included below for the muscle groups and their published defaults.
 //!
-//! To add variables: add a [`Role`], push them in [`variables`] and give the role its
-//! dependencies in [`Role::depends_on`]; the bridge (`app.rs`) then reads or writes them.
+//! To add variables (append them, so earlier value references stay):
+//! 1. the quantity in the pipeline's types (`crate::leg`: `Inputs`, `Params` or `Outputs`);
+//! 2. a [`Role`] here, pushed in [`variables`] with its description, unit and range;
+//! 3. its dependencies in [`Role::depends_on`] (outputs);
+//! 4. its place in the bridge (`app.rs`: `real_slots!` for Real inputs and parameters,
+//!    `State::real`, `integer`/`set_integer` or `boolean` for the others);
+//! 5. regenerate `docs/variables.md` (`cargo run --release --bin myofmu -- describe`; a test
+//!    fails while it is stale). The GUID follows by itself.
 
 use std::fmt::Write as _;
 

@@ -1,0 +1,18 @@
+//! Tests of src/fmi and src/fmu: the FMU through its exported C functions.
+//! One binary per area of `src/` (as nalgebra's tests/lib.rs): each file below was a test
+//! binary of its own; `cargo test --release --test fmi` runs them, `-- <file name>::` one.
+#[path = "../support/mod.rs"]
+mod support;
+
+mod fmi_alloc;
+mod fmi_calls;
+mod fmi_capacity;
+mod fmi_compliant;
+mod fmi_dlopen;
+mod fmi_fatigue;
+mod fmi_header;
+mod fmi_interface;
+mod fmi_muscles;
+mod fmi_state;
+mod fmi_threads;
+mod fmi_values;

@@ -1,0 +1,12 @@
+//! Tests of src/model: geometry, kinematics, inverse dynamics, reactions, the importers.
+//! One binary per area of `src/` (as nalgebra's tests/lib.rs): each file below was a test
+//! binary of its own; `cargo test --release --test model` runs them, `-- <file name>::` one.
+#[path = "../support/mod.rs"]
+mod support;
+
+mod model_core;
+mod model_geometry;
+mod model_import_legacy;
+mod model_inverse_dynamics;
+mod model_no_alloc;
+mod model_reactions;

@@ -1,0 +1,8 @@
+//! Tests of src/muscle: Thelen2003 curves, equilibria and force bounds.
+//! One binary per area of `src/` (as nalgebra's tests/lib.rs): each file below was a test
+//! binary of its own; `cargo test --release --test muscle` runs them, `-- <file name>::` one.
+#[path = "../support/mod.rs"]
+mod support;
+
+mod muscle_bounds;
+mod muscle_curves;

@@ -1,0 +1,10 @@
+//! Tests of src/solver: the dual Newton kernel and the LPs against Clarabel.
+//! One binary per area of `src/` (as nalgebra's tests/lib.rs): each file below was a test
+//! binary of its own; `cargo test --release --test solver` runs them, `-- <file name>::` one.
+#[path = "../support/mod.rs"]
+mod support;
+
+mod solver_alloc;
+mod solver_lp;
+mod solver_power;
+mod solver_qp;

@@ -1,0 +1,40 @@
+//! The kernel must not allocate after construction: a counting global allocator watches a
+//! sequence of warm- and cold-started solves (including infeasible and shape-changing calls).
+
+use crate::support::alloc_counter;
+use alloc_counter::allocations;
+use myofmu::solver::testgen::{LegSequence, LegShape, Rng};
+use myofmu::solver::{DualSolver, PowerCost, Problem, QuadraticCost, Settings, Status};
+
+#[test]
+fn solves_do_not_allocate() {
+    let mut rng = Rng::new(31);
+    let seq = LegSequence::new(&mut rng, LegShape::default(), 0.05);
+    let mut p = seq.base.clone();
+    let mut solver = DualSolver::new(50, 7, Settings::default()).unwrap();
+    let big_b = [1e7; 7];
+    let before = allocations();
+    let mut solved = 0;
+    for k in 0..200 {
+        seq.step_into(k, &mut p);
+        let cost = QuadraticCost::new(&p.weights);
+        solved += (solver.solve(&p.view(), &cost) == Status::Solved) as u32;
+        if k % 50 == 0 {
+            solver.reset();
+            let pc = PowerCost::new(&p.weights, 1.5);
+            solved += (solver.solve(&p.view(), &pc) == Status::Solved) as u32;
+            let inf = Problem::new(7, 50, &p.a, &big_b, &p.lower, &p.upper);
+            assert_eq!(solver.solve(&inf, &cost), Status::Infeasible);
+            let small = Problem::new(3, 10, &p.a[..30], &p.b[..3], &p.lower[..10], &p.upper[..10]);
+            solver.solve(&small, &QuadraticCost::new(&p.weights[..10]));
+        }
+    }
+    let after = allocations();
+    assert_eq!(solved, 204);
+    assert_eq!(
+        after - before,
+        0,
+        "the kernel allocated {} times",
+        after - before
+    );
+}

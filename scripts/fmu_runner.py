@@ -225,8 +225,10 @@ def read_sto(path) -> dict:
 
 
 def write_csv(path, table: dict):
+    """Writes columns with 17 significant digits, so that reading a file back gives the same
+    doubles bit for bit (a replay of an inputs file by another tool is exact)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     names = list(table)
     data = np.column_stack([np.asarray(table[n], float) for n in names])
-    np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.10g")
+    np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")

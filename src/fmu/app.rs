@@ -181,6 +181,8 @@ pub struct LegApp {
     start: State,
     /// Per variable: already warned about a value outside its range.
     warned: Vec<bool>,
+    /// fmi2SetupExperiment's stopTime, if defined: no step may go past it (FMI 2.0, 2.1.6).
+    stop_time: Option<f64>,
 }
 
 impl LegApp {
@@ -201,6 +203,7 @@ impl LegApp {
         let st = State::new(&leg, &vars);
         Ok(LegApp {
             warned: vec![false; vars.len()],
+            stop_time: None,
             start: st.clone(),
             st,
             vars,
@@ -307,16 +310,24 @@ impl Slave for LegApp {
     fn reset(&mut self, _log: &Logger) -> Status {
         self.st.clone_from(&self.start);
         self.warned.fill(false);
+        self.stop_time = None;
         self.leg.reset();
         self.leg.configure(&self.st.params);
         Status::Ok
     }
 
-    fn setup_experiment(&mut self, start_time: f64, _stop: Option<f64>, log: &Logger) -> Status {
+    fn setup_experiment(&mut self, start_time: f64, stop: Option<f64>, log: &Logger) -> Status {
         if !start_time.is_finite() {
             log.error(&format!("fmi2SetupExperiment: startTime = {start_time}"));
             return Status::Error;
         }
+        if let Some(s) = stop.filter(|s| !(s.is_finite() && *s >= start_time)) {
+            log.error(&format!(
+                "fmi2SetupExperiment: stopTime = {s} must be finite and not before startTime = {start_time}"
+            ));
+            return Status::Error;
+        }
+        self.stop_time = stop;
         self.st.time = start_time;
         self.st.dirty = true;
         Status::Ok
@@ -334,6 +345,17 @@ impl Slave for LegApp {
                 "fmi2DoStep: currentCommunicationPoint {t} but the FMU is at time {now} (restore an FMU state to go back)"
             ));
             return Status::Error;
+        }
+        // FMI 2.0 section 2.1.6: computing past a defined stopTime is an error (with the
+        // same rounding slack as the communication point).
+        if let Some(stop) = self.stop_time {
+            if t + h > stop + 1e-9 * (1.0 + stop.abs()) {
+                log.error(&format!(
+                    "fmi2DoStep: the step to {} goes past stopTime = {stop} (fmi2SetupExperiment)",
+                    t + h
+                ));
+                return Status::Error;
+            }
         }
         // Take the importer's clock, so that rounding in t + h does not accumulate.
         if t != now {
@@ -418,6 +440,15 @@ impl Slave for LegApp {
                 log.error(&format!(
                     "fmi2SetReal: {} = {x} refused: inputs must be finite",
                     v.name
+                ));
+                return Status::Error;
+            }
+            // Beyond min/max no posture or load is meaningful (a knee turned 100 rad puts the
+            // tibia metres away along its extrapolated splines and the passive forces overflow).
+            if v.causality == Causality::Input && !(v.min..=v.max).contains(&x) {
+                log.error(&format!(
+                    "fmi2SetReal: {} = {x} refused: outside [{}, {}], the values this model can evaluate",
+                    v.name, v.min, v.max
                 ));
                 return Status::Error;
             }
@@ -508,6 +539,20 @@ impl Slave for LegApp {
                 as i32;
         }
         Status::Ok
+    }
+
+    fn set_boolean(&mut self, vr: &[u32], _value: &[i32], _phase: Phase, log: &Logger) -> Status {
+        // Every Boolean of this FMU is an output.
+        let Some(&r) = vr.first() else {
+            return Status::Ok;
+        };
+        if let Some(v) = self.var(r, Type::Boolean, log) {
+            log.error(&format!(
+                "fmi2SetBoolean: {} is an output, it cannot be set",
+                v.name
+            ));
+        }
+        Status::Error
     }
 
     fn new_state(&self) -> State {

@@ -196,3 +196,91 @@ fn estimated_derivatives_match_exact_ones_on_a_parabola() {
         t += h;
     }
 }
+
+/// Inputs beyond their declared min/max are refused naming the variable, the instance keeps
+/// its values and steps on; at the declared limits themselves every output stays finite
+/// (a knee turned 100 rad once gave tau_max = NaN and a failed step).
+#[test]
+fn inputs_beyond_their_declared_limits_are_refused_and_the_limits_evaluate() {
+    use myofmu::fmu::interface::{Causality, Role};
+    let f = Fmu::new("limits");
+    f.init(0.0);
+    let knee = vr("q.knee_angle_r");
+    assert_eq!(f.set_real(&[knee], &[-0.4]), OK);
+    for bad in [100.0, -100.0] {
+        let n = f.messages().len();
+        assert_eq!(f.set_real(&[knee], &[bad]), ERROR);
+        let m = &f.messages()[n..];
+        assert!(
+            m.len() == 1 && m[0].text.contains("q.knee_angle_r") && m[0].text.contains("outside"),
+            "{m:?}"
+        );
+    }
+    assert_eq!(f.get_real(&[knee]), (OK, vec![-0.4]));
+    assert_eq!(f.do_step(0.0, 0.01), OK);
+    // Every leg coordinate at each of its declared limits, one at a time, held for 3 steps.
+    for v in variables()
+        .iter()
+        .filter(|v| v.causality == Causality::Input)
+    {
+        let Role::Q(i) = v.role else { continue };
+        if i < 6 {
+            continue;
+        }
+        for x in [v.min, v.max] {
+            let g = Fmu::new("limit");
+            g.init(0.0);
+            assert!(g.set_real(&[v.vr], &[x]) <= WARNING, "{}", v.name);
+            for k in 0..3 {
+                let s = g.do_step(k as f64 * 0.01, 0.01);
+                assert!(
+                    s <= WARNING,
+                    "{} = {x}: step {k}: {:?}",
+                    v.name,
+                    g.messages()
+                );
+            }
+            assert!(
+                g.outputs().iter().all(|y| y.is_finite()),
+                "{} = {x}",
+                v.name
+            );
+        }
+    }
+}
+
+/// A defined stopTime bounds the steps (FMI 2.0 section 2.1.6): a step up to it is fine, one
+/// past it is fmi2Error; a stopTime before startTime is refused.
+#[test]
+fn steps_past_stop_time_are_errors() {
+    let f = Fmu::new("stop");
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 1, 0.01), OK);
+        assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+    }
+    f.exit_init();
+    assert_eq!(f.do_step(0.0, 0.005), OK);
+    assert_eq!(f.do_step(0.005, 0.005), OK);
+    let n = f.messages().len();
+    assert_eq!(f.do_step(0.01, 0.01), ERROR);
+    assert!(f.messages()[n..]
+        .iter()
+        .any(|m| m.text.contains("stopTime")));
+    let g = Fmu::new("stop2");
+    unsafe { assert_eq!(fmi2SetupExperiment(g.c, 0, 0.0, 1.0, 1, 0.5), ERROR) };
+}
+
+/// Setting a Boolean output says that it is an output (not "no variables of this type").
+#[test]
+fn setting_a_boolean_output_names_it_as_an_output() {
+    let f = Fmu::new("bool");
+    f.init(0.0);
+    let r = vr("feasible");
+    let n = f.messages().len();
+    assert_eq!(unsafe { fmi2SetBoolean(f.c, &r, 1, &1) }, ERROR);
+    let m = &f.messages()[n..];
+    assert!(
+        m.len() == 1 && m[0].text.contains("feasible is an output"),
+        "{m:?}"
+    );
+}

@@ -1165,7 +1165,16 @@ fn model_description_with_guid(spec: &Spec, guid: &str) -> String {
             x.push_str("    </Outputs>\n    <InitialUnknowns>\n");
         }
         for (i, v) in vars.iter().enumerate() {
-            if let Some(d) = v.role.depends_on() {
+            let Some(d) = v.role.depends_on() else {
+                continue;
+            };
+            if initial {
+                // Right after initialization an output depends on the parameters too (the
+                // criterion, the tendon model, every strength scale, ...): without a
+                // `dependencies` attribute it depends on every known, which the FMI 2.0
+                // schema takes to be the inputs and the `initial="exact"` variables.
+                let _ = writeln!(x, r#"      <Unknown index="{}"/>"#, i + 1);
+            } else {
                 let _ = writeln!(
                     x,
                     r#"      <Unknown index="{}" dependencies="{}"/>"#,

@@ -162,19 +162,21 @@ fn model_structure_lists_every_output_with_its_inputs() {
             .unwrap()
             + 1
     };
-    let unknowns = |section: &str| -> Vec<(usize, Vec<usize>)> {
+    // None: no `dependencies` attribute, i.e. every known.
+    let unknowns = |section: &str| -> Vec<(usize, Option<Vec<usize>>)> {
         doc.descendants()
             .find(|n| n.has_tag_name(section))
             .unwrap()
             .children()
             .filter(|n| n.has_tag_name("Unknown"))
             .map(|n| {
-                let deps = n.attribute("dependencies").unwrap();
                 (
                     n.attribute("index").unwrap().parse().unwrap(),
-                    deps.split_whitespace()
-                        .map(|d| d.parse().unwrap())
-                        .collect(),
+                    n.attribute("dependencies").map(|deps| {
+                        deps.split_whitespace()
+                            .map(|d| d.parse().unwrap())
+                            .collect()
+                    }),
                 )
             })
             .collect()
@@ -188,6 +190,7 @@ fn model_structure_lists_every_output_with_its_inputs() {
     assert_eq!(outputs.len(), n_out);
     assert_eq!(initial.len(), n_out);
     for (i, deps) in &outputs {
+        let deps = deps.as_ref().expect("stepping outputs list their inputs");
         assert_eq!(vars[i - 1].attribute("causality"), Some("output"));
         assert!(deps.windows(2).all(|w| w[0] < w[1]));
         assert!(deps
@@ -201,6 +204,7 @@ fn model_structure_lists_every_output_with_its_inputs() {
             .unwrap()
             .1
             .clone()
+            .unwrap()
     };
     let tau = deps_of("tau.knee_angle_r");
     for n in [
@@ -217,14 +221,91 @@ fn model_structure_lists_every_output_with_its_inputs() {
     assert!(!len.contains(&index("qd.ankle_angle_r")));
     let speed = deps_of("muscle.soleus_r.speed");
     assert!(speed.contains(&index("qd.ankle_angle_r")));
-    // In initialization the derivatives parameter matters too (no history yet with 1).
-    let d = index("derivatives");
-    assert!(initial
-        .iter()
-        .find(|o| o.0 == index("muscle.soleus_r.speed"))
+    // In initialization every parameter matters too (the derivatives filter, the criterion,
+    // the strength scales ...): the initial unknowns depend on every known.
+    assert!(initial.iter().all(|(_, d)| d.is_none()));
+}
+
+/// Outputs read right after fmi2ExitInitializationMode change with parameters of
+/// `initial="exact"`: each changed output must declare that dependency (here: every known).
+#[test]
+fn initial_outputs_declare_the_parameters_they_depend_on() {
+    use crate::support::fmi_support::*;
+    let xml = interface::model_description(myofmu::fmu::EMBEDDED_MODEL).unwrap();
+    let doc = roxmltree::Document::parse(&xml).unwrap();
+    let vars: Vec<_> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("ScalarVariable"))
+        .collect();
+    let declared: std::collections::HashMap<String, Option<Vec<usize>>> = doc
+        .descendants()
+        .find(|n| n.has_tag_name("InitialUnknowns"))
         .unwrap()
-        .1
-        .contains(&d));
+        .children()
+        .filter(|n| n.has_tag_name("Unknown"))
+        .map(|n| {
+            let i: usize = n.attribute("index").unwrap().parse().unwrap();
+            let deps = n
+                .attribute("dependencies")
+                .map(|d| d.split_whitespace().map(|x| x.parse().unwrap()).collect());
+            (vars[i - 1].attribute("name").unwrap().to_string(), deps)
+        })
+        .collect();
+    let outputs_after = |set: &dyn Fn(&Fmu)| -> Vec<f64> {
+        let f = Fmu::new("init");
+        set(&f);
+        f.setup(0.0);
+        f.set("q.knee_angle_r", -0.6);
+        f.set("qd.hip_flexion_r", 0.8);
+        unsafe { myofmu::fmi::exports::fmi2ExitInitializationMode(f.c) };
+        f.outputs()
+    };
+    let base = outputs_after(&|_| {});
+    let names: Vec<&str> = output_vrs()
+        .iter()
+        .map(|&r| variables()[r as usize].name.as_str())
+        .collect();
+    let int = |name: &'static str, x: i32| -> Box<dyn Fn(&Fmu)> {
+        Box::new(move |f: &Fmu| assert_eq!(f.set_integer(&[vr(name)], &[x]), OK))
+    };
+    let real = |name: &'static str, x: f64| -> Box<dyn Fn(&Fmu)> {
+        Box::new(move |f: &Fmu| f.set(name, x))
+    };
+    let cases: Vec<(&str, Box<dyn Fn(&Fmu)>)> = vec![
+        ("criterion", int("criterion", 2)),
+        ("tendon", int("tendon", 1)),
+        ("capacity_mode", int("capacity_mode", 1)),
+        ("derivatives", int("derivatives", 1)),
+        ("activation_exponent", real("activation_exponent", 3.0)),
+        ("reserve_torque", real("reserve_torque", 5.0)),
+        (
+            "muscle.soleus_r.strength_scale",
+            real("muscle.soleus_r.strength_scale", 0.5),
+        ),
+    ];
+    for (param, set) in &cases {
+        let p = vars
+            .iter()
+            .position(|v| v.attribute("name") == Some(param))
+            .unwrap()
+            + 1;
+        let after = outputs_after(set.as_ref());
+        let changed: Vec<&str> = names
+            .iter()
+            .zip(base.iter().zip(&after))
+            .filter(|(_, (a, b))| a.to_bits() != b.to_bits())
+            .map(|(n, _)| *n)
+            .collect();
+        assert!(!changed.is_empty(), "{param} changes no initial output");
+        for n in changed {
+            if let Some(deps) = &declared[n] {
+                assert!(
+                    deps.contains(&p),
+                    "{n} changes with {param} but does not declare it"
+                );
+            }
+        }
+    }
 }
 
 #[test]

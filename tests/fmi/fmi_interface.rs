@@ -271,7 +271,8 @@ fn initial_outputs_declare_the_parameters_they_depend_on() {
     let real = |name: &'static str, x: f64| -> Box<dyn Fn(&Fmu)> {
         Box::new(move |f: &Fmu| f.set(name, x))
     };
-    let cases: Vec<(&str, Box<dyn Fn(&Fmu)>)> = vec![
+    type Setter = Box<dyn Fn(&Fmu)>;
+    let cases: Vec<(&str, Setter)> = vec![
         ("criterion", int("criterion", 2)),
         ("tendon", int("tendon", 1)),
         ("capacity_mode", int("capacity_mode", 1)),

@@ -454,6 +454,11 @@ impl Slave for LegApp {
             }
         }
         let mut status = Status::Ok;
+        let directions = |s: &State| {
+            let c = &s.inputs.capacity;
+            [c.hip_axis != [0.0; 3], c.foot_direction != [0.0; 3]]
+        };
+        let before = directions(&self.st);
         for (&r, &x) in vr.iter().zip(value) {
             let v = &self.vars[r as usize];
             let [lo, hi] = v.warn_range.unwrap_or([v.min, v.max]);
@@ -469,6 +474,22 @@ impl Slave for LegApp {
         }
         if !vr.is_empty() {
             self.st.dirty = true;
+        }
+        // A zero direction means "not asked" (its outputs read 0). Masters that zero every
+        // unconnected input do this without meaning to: say so, once per transition.
+        for ((was, now), (name, outs)) in before.iter().zip(directions(&self.st)).zip([
+            ("task.hip_axis", "hip_axis.max_torque"),
+            (
+                "task.foot_direction",
+                "foot.max_force and foot.max_acceleration",
+            ),
+        ]) {
+            if *was && !now {
+                log.warning(&format!(
+                    "fmi2SetReal: {name} is now the zero vector: {outs} read 0 (not asked) until it is set to a direction"
+                ));
+                status = Status::Warning;
+            }
         }
         status
     }

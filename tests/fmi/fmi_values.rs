@@ -284,3 +284,34 @@ fn setting_a_boolean_output_names_it_as_an_output() {
         "{m:?}"
     );
 }
+
+/// A master that zeroes every unconnected input turns the default hip axis and foot
+/// direction into "not asked": one warning names each, and their outputs read 0.
+#[test]
+fn zeroing_a_default_direction_is_warned() {
+    let f = Fmu::new("zero");
+    f.setup(0.0);
+    let axis: Vec<u32> = ["x", "y", "z"]
+        .iter()
+        .map(|a| vr(&format!("task.hip_axis.{a}")))
+        .collect();
+    let dir: Vec<u32> = ["x", "y", "z"]
+        .iter()
+        .map(|a| vr(&format!("task.foot_direction.{a}")))
+        .collect();
+    let n = f.messages().len();
+    assert_eq!(f.set_real(&axis, &[0.0; 3]), WARNING);
+    assert_eq!(f.set_real(&dir[..2], &[0.0; 2]), WARNING);
+    let m: Vec<_> = f.messages()[n..].iter().map(|m| m.text.clone()).collect();
+    assert_eq!(m.len(), 2, "{m:?}");
+    assert!(
+        m[0].contains("task.hip_axis") && m[1].contains("task.foot_direction"),
+        "{m:?}"
+    );
+    // Zero again: no new warning; a direction again, then zero: warned again.
+    assert_eq!(f.set_real(&axis, &[0.0; 3]), OK);
+    f.exit_init();
+    assert_eq!(f.real("hip_axis.max_torque"), 0.0);
+    assert_eq!(f.set_real(&axis[2..], &[1.0]), OK);
+    assert_eq!(f.set_real(&axis[2..], &[0.0]), WARNING);
+}

@@ -88,7 +88,15 @@ pub enum FatigueError {
     Index(usize),
     /// A parameter or state value out of its domain.
     Invalid(&'static str),
+    /// A three-compartment step longer than [`MAX_THREE_COMPARTMENT_STEP`].
+    StepTooLong(f64),
 }
+
+/// Longest step (s) the three-compartment model takes in one call: its fixed sub-steps
+/// (1 ms, what keeps results independent of the communication step) make the cost grow with
+/// the step, so a longer one is refused (60 s: 6e4 sub-steps per muscle, tens of
+/// milliseconds) rather than run for minutes; take several steps instead.
+pub const MAX_THREE_COMPARTMENT_STEP: f64 = 60.0;
 
 impl fmt::Display for FatigueError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -102,6 +110,10 @@ impl fmt::Display for FatigueError {
                 write!(f, "fatigue: step size {dt} is not a finite value >= 0")
             }
             FatigueError::Drive(i) => write!(f, "fatigue: drive of muscle {i} is not finite"),
+            FatigueError::StepTooLong(dt) => write!(
+                f,
+                "fatigue: a step of {dt:e} s is longer than the three-compartment model takes at once ({MAX_THREE_COMPARTMENT_STEP} s); take several steps"
+            ),
             FatigueError::UnknownMuscle(m) => write!(f, "fatigue: unknown muscle {m:?}"),
             FatigueError::Index(i) => write!(f, "fatigue: no muscle {i}"),
             FatigueError::Invalid(what) => write!(f, "fatigue: invalid {what}"),
@@ -195,6 +207,17 @@ impl Fatigue {
         }
     }
 
+    /// Whether [`Fatigue::advance`] takes a step of `dt` seconds.
+    pub fn check_step(&self, dt: f64) -> Result<(), FatigueError> {
+        if !(dt.is_finite() && dt >= 0.0) {
+            return Err(FatigueError::Step(dt));
+        }
+        if self.model == FatigueModel::ThreeCompartment && dt > MAX_THREE_COMPARTMENT_STEP {
+            return Err(FatigueError::StepTooLong(dt));
+        }
+        Ok(())
+    }
+
     /// Advances every muscle by `dt` seconds with `drive[i]` (activation, clamped to 0..1) held
     /// over the step, and writes each muscle's remaining capacity (0..1) to `capacity`.
     /// Allocates nothing. On error nothing changes.
@@ -205,9 +228,7 @@ impl Fatigue {
         capacity: &mut [f64],
     ) -> Result<(), FatigueError> {
         let n = self.n_muscles();
-        if !(dt.is_finite() && dt >= 0.0) {
-            return Err(FatigueError::Step(dt));
-        }
+        self.check_step(dt)?;
         check_len("drive", n, drive.len())?;
         check_len("capacity", n, capacity.len())?;
         if let Some(i) = drive.iter().position(|a| !a.is_finite()) {

@@ -357,6 +357,10 @@ impl Slave for LegApp {
                 return Status::Error;
             }
         }
+        if let Err(e) = self.leg.check_step(t, h) {
+            log.error(&format!("fmi2DoStep: {e}"));
+            return Status::Error;
+        }
         // Take the importer's clock, so that rounding in t + h does not accumulate.
         if t != now {
             self.st.time = t;

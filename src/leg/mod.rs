@@ -430,6 +430,14 @@ impl Leg {
         Ok(report)
     }
 
+    /// Whether [`Leg::commit`] takes a step of `h` at `time` (checked before the evaluation,
+    /// so a refused step changes nothing).
+    pub fn check_step(&self, time: f64, h: f64) -> Result<(), StepError> {
+        self.fatigue
+            .check_step(h)
+            .map_err(|error| StepError::Fatigue { time, error })
+    }
+
     /// Commits the instant `time` just evaluated (outputs `out`) and moves over the step
     /// to `time + h`: the q sample, the activations, and the fatigue state under the drive
     /// the evaluation left.

@@ -299,3 +299,49 @@ fn task_activations_drive_the_three_compartment_model_as_fresh_fractions() {
     let vas = names.iter().position(|m| m == "vas_int_r").unwrap();
     assert!(cap[vas] < 0.99, "vas_int_r capacity {}", cap[vas]);
 }
+
+/// Every fmi2DoStep returns in bounded time: with the three-compartment model a step longer
+/// than `MAX_THREE_COMPARTMENT_STEP` is refused with a message (nothing changes), one of that
+/// length is taken; the other models take any finite step at once.
+#[test]
+fn long_steps_are_bounded() {
+    use myofmu::fatigue::MAX_THREE_COMPARTMENT_STEP;
+    for (model, huge_ok) in [(0, true), (1, true), (2, false)] {
+        let f = Fmu::new("long");
+        assert_eq!(f.set_integer(&[vr("fatigue_model")], &[model]), OK);
+        f.init(0.0);
+        let t0 = std::time::Instant::now();
+        let n = f.messages().len();
+        let s = f.do_step(0.0, 1e300);
+        assert!(
+            t0.elapsed().as_secs_f64() < 5.0,
+            "model {model}: {:?}",
+            t0.elapsed()
+        );
+        if huge_ok {
+            assert!(s <= WARNING, "model {model}: {:?}", f.messages());
+        } else {
+            assert_eq!(s, ERROR);
+            assert!(f.messages()[n..]
+                .iter()
+                .any(|m| m.text.contains("take several steps")));
+            // A failed step leaves the instance in the error state (FMI 2.0); a step of the
+            // longest length is taken, in bounded time.
+            let g = Fmu::new("longest");
+            assert_eq!(g.set_integer(&[vr("fatigue_model")], &[model]), OK);
+            g.init(0.0);
+            let t1 = std::time::Instant::now();
+            assert_eq!(
+                g.do_step(0.0, MAX_THREE_COMPARTMENT_STEP),
+                OK,
+                "{:?}",
+                g.messages()
+            );
+            eprintln!(
+                "three-compartment step of {MAX_THREE_COMPARTMENT_STEP} s: {:?}",
+                t1.elapsed()
+            );
+            assert!(g.outputs().iter().all(|x| x.is_finite()));
+        }
+    }
+}

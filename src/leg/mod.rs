@@ -127,8 +127,8 @@ pub struct Memory {
     pub history: History,
     /// The previous step's activations (criterion 6).
     pub carry: Carry,
-    /// The static optimisation's multipliers (warm start); `so_warm` false after criterion
-    /// 4, which leaves none.
+    /// The static optimisation's multipliers (warm start), filled by [`Leg::save`];
+    /// `so_warm` false under criterion 4, which leaves none.
     pub so_lambda: Vec<f64>,
     pub so_warm: bool,
     /// The capacity LPs' warm-start bases: the running copy is the Leg's, this one is filled
@@ -341,9 +341,17 @@ impl Leg {
         self.fatigue.reset();
     }
 
-    /// Copies what lives in the workspaces into `memory` (before it is saved).
+    /// Copies what lives in the workspaces into `memory` (before it is saved): the capacity
+    /// LPs' bases and the static optimisation's multipliers as they are now, also when the
+    /// last evaluation failed half-way (its solve may have moved them).
     pub fn save(&self, memory: &mut Memory) {
         memory.cap_bases.clone_from_slice(self.cws.bases());
+        // Criterion 4 goes through Clarabel and leaves no multipliers to warm-start from.
+        let lambda = self.so.warm_start();
+        memory.so_warm = lambda.len() == memory.so_lambda.len();
+        if memory.so_warm {
+            memory.so_lambda.copy_from_slice(lambda);
+        }
     }
 
     /// Continues from `memory` (a restored state): warm starts and fatigue.
@@ -483,12 +491,6 @@ impl Leg {
                 status,
                 criterion: params.so.criterion,
             });
-        }
-        // Criterion 4 goes through Clarabel and leaves no multipliers to warm-start from.
-        let lambda = self.so.warm_start();
-        memory.so_warm = lambda.len() == memory.so_lambda.len();
-        if memory.so_warm {
-            memory.so_lambda.copy_from_slice(lambda);
         }
         self.model.joint_reactions(&mut self.ws, &self.so.force);
         for (from, to) in [

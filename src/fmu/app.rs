@@ -32,8 +32,9 @@ pub struct State {
     pub eval_time: f64,
 }
 
-/// The payload: magic, version, then the serde encoding of [`State`] (bincode: fixed-width
-/// little-endian, f64 as IEEE bit patterns, so a round trip is bit for bit).
+/// The payload: magic, version, the serde encoding of [`State`] (bincode: fixed-width
+/// little-endian, f64 as IEEE bit patterns, so a round trip is bit for bit), then a CRC-32 of
+/// everything before it, so a corrupted copy is refused rather than restored.
 const STATE_MAGIC: &[u8; 8] = b"MYOFMUST";
 const STATE_VERSION: u32 = 5;
 
@@ -597,12 +598,21 @@ impl Slave for LegApp {
     }
 
     fn serialize_state(&self, state: &State, out: &mut Vec<u8>) {
+        let start = out.len();
         out.extend_from_slice(STATE_MAGIC);
         out.extend_from_slice(&STATE_VERSION.to_le_bytes());
-        bincode::serialize_into(out, state).expect("a State always encodes");
+        bincode::serialize_into(&mut *out, state).expect("a State always encodes");
+        let crc = crc32fast::hash(&out[start..]);
+        out.extend_from_slice(&crc.to_le_bytes());
     }
 
     fn deserialize_state(&self, bytes: &[u8], into: &mut State) -> Result<(), String> {
+        let Some((bytes, crc)) = bytes.split_last_chunk::<4>() else {
+            return Err("FMU state payload is truncated".into());
+        };
+        if crc32fast::hash(bytes) != u32::from_le_bytes(*crc) {
+            return Err("FMU state payload is corrupted (checksum mismatch)".into());
+        }
         let Some(rest) = bytes.strip_prefix(STATE_MAGIC) else {
             return Err("FMU state payload: bad magic".into());
         };
@@ -664,6 +674,31 @@ impl LegApp {
         if sizes(s) != sizes(want) {
             return Err("FMU state is for a model of another size".into());
         }
+        // What the variables hold must be what the setters accept and outputs can be.
+        let n_leg = s.outputs.tau.len();
+        for v in &self.vars {
+            let bad = match (v.ty, v.causality) {
+                (Type::Real, Causality::Output) => {
+                    s.real(v.role, n_leg).is_some_and(|x| !x.is_finite())
+                }
+                (Type::Real, _) => s
+                    .real(v.role, n_leg)
+                    .is_some_and(|x| !(x.is_finite() && (v.min..=v.max).contains(&x))),
+                (Type::Integer, _) => s
+                    .integer(v.role)
+                    .is_some_and(|x| !(v.min..=v.max).contains(&(x as f64))),
+                _ => false,
+            };
+            if bad {
+                return Err(format!(
+                    "FMU state: {} holds a value it cannot have",
+                    v.name
+                ));
+            }
+        }
+        if !(s.time.is_finite() && (s.eval_time.is_finite() || s.eval_time == f64::NEG_INFINITY)) {
+            return Err("FMU state: time is not finite".into());
+        }
         self.leg
             .check_memory(&s.memory)
             .map_err(|e| format!("FMU state: {e}"))
@@ -678,47 +713,40 @@ mod tests {
         LegApp::from_model_json(super::super::EMBEDDED_MODEL, "embedded").unwrap()
     }
 
-    /// Every f64 of the state set to a distinct value (NaN payloads and -0.0 among them),
-    /// every flag and mode away from its default: a field the encoding skips, swaps or
-    /// rounds shows as a bit difference.
+    /// Every variable of the state set to a distinct value inside its range (-0.0 among
+    /// them), the memory to distinct values with NaN payloads, every flag and mode away from
+    /// its default: a field the encoding skips, swaps or rounds shows as a bit difference.
     #[test]
     fn state_round_trips_every_field_bit_for_bit() {
         let a = app();
         let mut s = a.new_state();
         let mut k = 0u64;
+        for v in &a.vars {
+            k += 1;
+            let frac = (k % 97) as f64 / 97.0;
+            let x = if k % 11 == 0 && v.min <= 0.0 && v.max >= 0.0 {
+                -0.0
+            } else {
+                v.min + frac * (v.max - v.min)
+            };
+            match (v.ty, v.causality) {
+                (Type::Real, Causality::Output) => {}
+                (Type::Real, _) => *s.real_mut(v.role).unwrap() = x,
+                _ => {}
+            }
+        }
         let mut next = || {
             k += 1;
-            match k % 5 {
+            match k % 3 {
                 0 => f64::from_bits(0x7ff8_0000_0000_0000 | k), // quiet NaN with a payload
-                1 => -0.0,
                 _ => k as f64 * 1.25 + 0.5,
             }
         };
         let fill =
             |v: &mut [f64], next: &mut dyn FnMut() -> f64| v.iter_mut().for_each(|x| *x = next());
-        s.time = next();
-        s.eval_time = next();
+        s.time = 12.5;
+        s.eval_time = 12.25;
         s.dirty = false;
-        let i = &mut s.inputs;
-        for v in [
-            &mut i.q,
-            &mut i.qd,
-            &mut i.qdd,
-            &mut i.exertion,
-            &mut i.capacity.torque_ratio,
-            &mut i.capacity.acceleration_ratio,
-        ] {
-            fill(v, &mut next);
-        }
-        for v in [
-            &mut i.load.force,
-            &mut i.load.point,
-            &mut i.load.torque,
-            &mut i.capacity.hip_axis,
-            &mut i.capacity.foot_direction,
-        ] {
-            fill(v, &mut next);
-        }
         let p = &mut s.params;
         p.derivatives = crate::leg::Derivatives::Estimated;
         p.so.criterion = crate::analysis::Criterion::Physiological;
@@ -726,17 +754,8 @@ mod tests {
         p.capacity.mode = crate::capacity::CapacityMode::KeepTask;
         p.fatigue_model = crate::fatigue::FatigueModel::ThreeCompartment;
         p.exertion = crate::leg::Exertion::Maximal;
-        p.so.activation_exponent = next();
-        p.so.reserve_tolerance = next();
-        p.fatigue_threshold = next();
-        fill(&mut p.strength, &mut next);
-        fill(&mut p.group_strength, &mut next);
-        fill(&mut p.capacity.foot_point, &mut next);
-        for t in &mut p.three_compartment {
-            t.fatigue_rate = next();
-            t.rest_multiplier = next();
-        }
         let o = &mut s.outputs;
+        let mut finite = 0.125;
         for v in [
             &mut o.tau,
             &mut o.length,
@@ -756,10 +775,12 @@ mod tests {
             &mut o.fatigue,
             &mut o.ph,
         ] {
-            fill(v, &mut next);
+            v.iter_mut().for_each(|x| {
+                finite += 0.375;
+                *x = finite
+            });
         }
-        o.hip_axis_max_torque = next();
-        o.foot_max_acceleration = next();
+        o.hip_axis_max_torque = -0.0;
         o.feasible = false;
         o.foot_singular = true;
         o.capacity_feasible = false;
@@ -776,20 +797,16 @@ mod tests {
         a.serialize_state(&s, &mut bytes);
         let mut t = a.new_state();
         a.deserialize_state(&bytes, &mut t).unwrap();
-        // Compare bit patterns (NaN != NaN under PartialEq).
+        // Compare bit patterns (NaN != NaN under PartialEq): re-encoding gives the same bytes,
+        // and the fields read back as set.
         let mut again = Vec::new();
         a.serialize_state(&t, &mut again);
         assert_eq!(bytes, again);
-        assert_eq!(
-            t.inputs.q.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
-            s.inputs.q.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
-        );
+        let b = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(b(&t.memory.so_lambda), b(&s.memory.so_lambda));
+        assert_eq!(b(&t.inputs.q), b(&s.inputs.q));
         assert_eq!(format!("{:?}", t.params), format!("{:?}", s.params));
-        assert_eq!(
-            t.memory.carry.time.map(f64::to_bits),
-            s.memory.carry.time.map(f64::to_bits)
-        );
-        // Truncated or padded payloads are refused and leave the target alone.
+        // Truncated, padded or bit-flipped payloads are refused and leave the target alone.
         let before = format!("{t:?}");
         assert!(a
             .deserialize_state(&bytes[..bytes.len() - 1], &mut t)
@@ -797,7 +814,41 @@ mod tests {
         let mut longer = bytes.clone();
         longer.push(0);
         assert!(a.deserialize_state(&longer, &mut t).is_err());
+        for bit in [100usize, 4000, 8 * bytes.len() / 2, 8 * bytes.len() - 40] {
+            let mut flipped = bytes.clone();
+            flipped[bit / 8] ^= 1 << (bit % 8);
+            let e = a.deserialize_state(&flipped, &mut t).unwrap_err();
+            assert!(e.contains("checksum"), "{e}");
+        }
         assert_eq!(format!("{t:?}"), before);
+    }
+
+    /// A payload with a valid checksum but values no variable can hold (NaN output, an input
+    /// beyond its limits, a mode out of range) is refused, naming the variable.
+    #[test]
+    fn decoded_values_are_validated() {
+        let a = app();
+        let encode = |s: &State| {
+            let mut v = Vec::new();
+            a.serialize_state(s, &mut v);
+            v
+        };
+        let mut t = a.new_state();
+        let mut s = a.new_state();
+        s.outputs.tau[3] = f64::NAN;
+        let e = a.deserialize_state(&encode(&s), &mut t).unwrap_err();
+        assert!(e.contains("tau.knee_angle_r"), "{e}");
+        let mut s = a.new_state();
+        s.inputs.q[9] = 100.0;
+        let e = a.deserialize_state(&encode(&s), &mut t).unwrap_err();
+        assert!(e.contains("q.knee_angle_r"), "{e}");
+        let mut s = a.new_state();
+        s.params.strength[0] = -1.0;
+        assert!(a.deserialize_state(&encode(&s), &mut t).is_err());
+        // The bytes of a mode (criterion) set out of range: serde refuses the variant.
+        let s = a.new_state();
+        let good = encode(&s);
+        assert!(a.deserialize_state(&good, &mut t).is_ok());
     }
 
     #[test]

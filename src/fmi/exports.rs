@@ -74,7 +74,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     unsafe {
         call::<S>(c, Func::SetDebugLogging, |inst| {
             let Some(cats) = slice(categories, nCategories, "categories[]", inst) else {
-                return Status::Error;
+                return Status::Refused;
             };
             let mut names = Vec::with_capacity(cats.len());
             for &p in cats {
@@ -83,7 +83,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
                     None => {
                         inst.log
                             .error("fmi2SetDebugLogging: a category is NULL or not UTF-8");
-                        return Status::Error;
+                        return Status::Refused;
                     }
                 }
             }
@@ -91,7 +91,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
                 Ok(()) => Status::Ok,
                 Err(e) => {
                     inst.log.error(&format!("fmi2SetDebugLogging: {e}"));
-                    Status::Error
+                    Status::Refused
                 }
             }
         })
@@ -207,7 +207,7 @@ unsafe fn get_values<T>(
                 slice(vr, nvr, "vr[]", inst),
                 slice_mut(value, nvr, "value[]", inst),
             ) else {
-                return Status::Error;
+                return Status::Refused;
             };
             get(&mut inst.slave, vr, value, &inst.log)
         })
@@ -230,7 +230,7 @@ unsafe fn set_values<T>(
                 slice(vr, nvr, "vr[]", inst),
                 slice(value, nvr, "value[]", inst),
             ) else {
-                return Status::Error;
+                return Status::Refused;
             };
             let phase = inst.phase();
             set(&mut inst.slave, vr, value, phase, &inst.log)
@@ -311,7 +311,7 @@ pub unsafe extern "C" fn fmi2GetString(
                 slice(vr, nvr, "vr[]", inst),
                 slice_mut(value, nvr, "value[]", inst),
             ) else {
-                return Status::Error;
+                return Status::Refused;
             };
             for (r, v) in vr.iter().zip(value.iter_mut()) {
                 match inst.slave.get_string(*r, &inst.log) {
@@ -337,14 +337,14 @@ pub unsafe extern "C" fn fmi2SetString(
                 slice(vr, nvr, "vr[]", inst),
                 slice(value, nvr, "value[]", inst),
             ) else {
-                return Status::Error;
+                return Status::Refused;
             };
             let phase = inst.phase();
             let mut status = Status::Ok;
             for (r, &v) in vr.iter().zip(value) {
                 if v.is_null() {
                     inst.log.error("fmi2SetString: a value is NULL");
-                    return Status::Error;
+                    return Status::Refused;
                 }
                 let s = inst
                     .slave
@@ -368,7 +368,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
         call::<S>(c, Func::GetFMUstate, |inst| {
             let Some(out) = FMUstate.as_mut() else {
                 inst.log.error("fmi2GetFMUstate: FMUstate is NULL");
-                return Status::Error;
+                return Status::Refused;
             };
             if out.is_null() {
                 *out = Snapshot::<S>::into_raw(Snapshot::new(inst.state, inst.slave.new_state()));
@@ -376,7 +376,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
                 let Some(snap) = Snapshot::<S>::from_raw_mut(*out) else {
                     inst.log
                         .error("fmi2GetFMUstate: *FMUstate is not an FMU state of this FMU");
-                    return Status::Error;
+                    return Status::Refused;
                 };
                 snap.machine = inst.state;
                 inst.slave.save_state(&mut snap.state);
@@ -393,7 +393,7 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstat
             let Some(snap) = Snapshot::<S>::from_raw_mut(FMUstate) else {
                 inst.log
                     .error("fmi2SetFMUstate: FMUstate is NULL or not an FMU state of this FMU");
-                return Status::Error;
+                return Status::Refused;
             };
             inst.slave.restore_state(&snap.state);
             inst.state = snap.machine;
@@ -411,7 +411,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
         call::<S>(c, Func::FreeFMUstate, |inst| {
             let Some(p) = FMUstate.as_mut() else {
                 inst.log.error("fmi2FreeFMUstate: FMUstate is NULL");
-                return Status::Error;
+                return Status::Refused;
             };
             if p.is_null() {
                 return Status::Ok;
@@ -419,7 +419,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
             if !Snapshot::<S>::free(*p) {
                 inst.log
                     .error("fmi2FreeFMUstate: *FMUstate is not an FMU state of this FMU");
-                return Status::Error;
+                return Status::Refused;
             }
             *p = std::ptr::null_mut();
             Status::Ok
@@ -439,7 +439,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
             else {
                 inst.log
                     .error("fmi2SerializedFMUstateSize: FMUstate or size is NULL or invalid");
-                return Status::Error;
+                return Status::Refused;
             };
             *size = snap.serialize(&inst.slave).len();
             Status::Ok
@@ -460,7 +460,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
                 inst.log.error(
                     "fmi2SerializeFMUstate: FMUstate is NULL or not an FMU state of this FMU",
                 );
-                return Status::Error;
+                return Status::Refused;
             };
             let bytes = snap.serialize(&inst.slave);
             if bytes.len() != size {
@@ -468,11 +468,11 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
                     "fmi2SerializeFMUstate: size is {size}, fmi2SerializedFMUstateSize gives {}",
                     bytes.len()
                 ));
-                return Status::Error;
+                return Status::Refused;
             }
             let Some(out) = slice_mut(serializedState as *mut u8, size, "serializedState[]", inst)
             else {
-                return Status::Error;
+                return Status::Refused;
             };
             out.copy_from_slice(&bytes);
             Status::Ok
@@ -499,11 +499,11 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
                 FMUstate.as_mut(),
             ) else {
                 inst.log.error("fmi2DeSerializeFMUstate: NULL argument");
-                return Status::Error;
+                return Status::Refused;
             };
             let fail = |e: String| {
                 inst.log.error(&format!("fmi2DeSerializeFMUstate: {e}"));
-                Status::Error
+                Status::Refused
             };
             if out.is_null() {
                 let mut state = inst.slave.new_state();
@@ -540,7 +540,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
             inst.log.error(
                 "fmi2GetDirectionalDerivative: not provided (providesDirectionalDerivative=\"false\")",
             );
-            Status::Error
+            Status::Refused
         })
     }
 }
@@ -558,7 +558,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
             inst.log.error(
                 "fmi2SetRealInputDerivatives: not supported: inputs are held constant over a step (canInterpolateInputs=\"false\")",
             );
-            Status::Error
+            Status::Refused
         })
     }
 }
@@ -576,7 +576,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
             inst.log.error(
                 "fmi2GetRealOutputDerivatives: not supported (maxOutputDerivativeOrder=\"0\")",
             );
-            Status::Error
+            Status::Refused
         })
     }
 }
@@ -595,11 +595,14 @@ pub unsafe extern "C" fn fmi2DoStep(
                 inst.log.error(&format!(
                     "fmi2DoStep: need a finite currentCommunicationPoint and communicationStepSize > 0, got {t} and {h}"
                 ));
-                Status::Error
+                Status::Refused
             } else {
                 inst.slave.do_step(t, h, &inst.log)
             };
-            if s >= Status::Error {
+            // A step that did not happen leaves the instance in the Error state, even when
+            // nothing changed (a wrong communication point, a step past stopTime): the master
+            // and the FMU no longer agree on the time; fmi2SetFMUstate or fmi2Reset go on.
+            if s >= Status::Refused {
                 inst.state = MachineState::Error;
             }
             s
@@ -610,7 +613,7 @@ pub unsafe extern "C" fn fmi2DoStep(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
     // Steps are synchronous, so the state check always refuses this (no StepInProgress).
-    unsafe { call::<S>(c, Func::CancelStep, |_| Status::Error) }
+    unsafe { call::<S>(c, Func::CancelStep, |_| Status::Refused) }
 }
 
 /// The status kinds that only make sense after fmi2Pending or fmi2Discard, never returned here.
@@ -647,7 +650,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
             }
             let Some(v) = value.as_mut() else {
                 inst.log.error("fmi2GetRealStatus: value is NULL");
-                return Status::Error;
+                return Status::Refused;
             };
             *v = inst.slave.time();
             Status::Ok
@@ -681,7 +684,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
             }
             let Some(v) = value.as_mut() else {
                 inst.log.error("fmi2GetBooleanStatus: value is NULL");
-                return Status::Error;
+                return Status::Refused;
             };
             // The slave never asks to end the simulation.
             *v = 0;

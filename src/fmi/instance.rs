@@ -76,7 +76,16 @@ pub unsafe fn call<S: Slave>(
         inst.log.log(Status::Ok, Category::Calls, func.name());
     }
     match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
-        Ok(s) => s.to_fmi2(),
+        Ok(s) => {
+            // FMI 2.0 section 2.1.3: after fmi2Error the instance cannot go on (a refusal left
+            // it unchanged and stays usable; see `Status`).
+            if s == Status::Error && !matches!(inst.state, MachineState::Fatal) {
+                inst.state = MachineState::Error;
+            } else if s == Status::Fatal {
+                inst.state = MachineState::Fatal;
+            }
+            s.to_fmi2()
+        }
         Err(p) => {
             // The slave may be half-updated: only Reset, SetFMUstate or FreeInstance from here.
             inst.state = MachineState::Error;
@@ -343,6 +352,38 @@ mod tests {
         assert_eq!(inst.state, MachineState::Error);
         let s = unsafe { call::<Boom>(c, Func::DoStep, |_| Status::Ok) };
         assert_eq!(s, fmi2Status_fmi2Error);
+        unsafe { free_instance::<Boom>(c) };
+    }
+
+    /// FMI 2.0 section 2.1.3: any call that fails with fmi2Error leaves the instance in the
+    /// Error state (here a getter whose evaluation failed); a refusal that changed nothing
+    /// keeps it where it was; in the Error state only the allowed calls go through.
+    #[test]
+    fn errors_enter_the_error_state_and_refusals_do_not() {
+        let c = boom(None);
+        let inst = unsafe { &mut *(c as *mut Instance<Boom>) };
+        inst.state = MachineState::StepComplete;
+        let s = unsafe { call::<Boom>(c, Func::SetReal, |_| Status::Refused) };
+        assert_eq!(s, fmi2Status_fmi2Error);
+        let inst = unsafe { &mut *(c as *mut Instance<Boom>) };
+        assert_eq!(inst.state, MachineState::StepComplete);
+        let s = unsafe { call::<Boom>(c, Func::GetReal, |_| Status::Error) };
+        assert_eq!(s, fmi2Status_fmi2Error);
+        let inst = unsafe { &mut *(c as *mut Instance<Boom>) };
+        assert_eq!(inst.state, MachineState::Error);
+        for (f, allowed) in [
+            (Func::SetReal, false),
+            (Func::DoStep, false),
+            (Func::Terminate, false),
+            (Func::GetReal, true),
+            (Func::Reset, true),
+        ] {
+            let s = unsafe { call::<Boom>(c, f, |_| Status::Ok) };
+            assert_eq!(s == fmi_sys::fmi2::fmi2Status_fmi2OK, allowed, "{f:?}");
+            if f == Func::Reset {
+                break;
+            }
+        }
         unsafe { free_instance::<Boom>(c) };
     }
 

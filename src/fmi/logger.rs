@@ -102,7 +102,7 @@ impl Logger {
         let status: fmi2Status = match status {
             Status::Ok | Status::Discard => fmi2Status_fmi2OK,
             Status::Warning => fmi2Status_fmi2Warning,
-            Status::Error => fmi2Status_fmi2Error,
+            Status::Refused | Status::Error => fmi2Status_fmi2Error,
             Status::Fatal => fmi2Status_fmi2Fatal,
         };
         let category = CString::new(category.name()).expect("no NUL");

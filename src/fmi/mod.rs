@@ -16,11 +16,19 @@ pub use logger::{Category, Logger};
 pub use state::{Func, MachineState};
 
 /// fmi2Status, ordered by severity so statuses can be combined with `max`.
+///
+/// `Refused` and `Error` both reach the importer as fmi2Error. `Refused` says the call was
+/// turned down before it changed anything (an argument it cannot take: a NaN input, an
+/// unknown value reference, a NULL array, a step past stopTime, bytes that are no FMU state of
+/// this FMU), so the instance stays in its state and usable; after `Error` the instance is
+/// in the Error state, where FMI 2.0 (section 2.1.3) allows only fmi2Reset, fmi2SetFMUstate,
+/// fmi2FreeInstance and the getters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Status {
     Ok,
     Warning,
     Discard,
+    Refused,
     Error,
     Fatal,
 }
@@ -32,7 +40,7 @@ impl Status {
             Status::Ok => fmi2Status_fmi2OK,
             Status::Warning => fmi2Status_fmi2Warning,
             Status::Discard => fmi2Status_fmi2Discard,
-            Status::Error => fmi2Status_fmi2Error,
+            Status::Refused | Status::Error => fmi2Status_fmi2Error,
             Status::Fatal => fmi2Status_fmi2Fatal,
         }
     }
@@ -82,7 +90,7 @@ pub trait Slave: Sized {
     /// The string must stay valid until the next call on the instance.
     fn get_string(&mut self, vr: u32, log: &Logger) -> Result<&CStr, Status> {
         unknown_vr("fmi2GetString", &[vr], 1, log);
-        Err(Status::Error)
+        Err(Status::Refused)
     }
     fn set_string(&mut self, vr: u32, _value: &CStr, _phase: Phase, log: &Logger) -> Status {
         unknown_vr("fmi2SetString", &[vr], 1, log)
@@ -106,5 +114,5 @@ pub fn unknown_vr(func: &str, vr: &[u32], n: usize, log: &Logger) -> Status {
         "{func}: unknown value reference {} (this FMU has no variables of this type)",
         vr[0]
     ));
-    Status::Error
+    Status::Refused
 }

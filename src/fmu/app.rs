@@ -320,13 +320,13 @@ impl Slave for LegApp {
     fn setup_experiment(&mut self, start_time: f64, stop: Option<f64>, log: &Logger) -> Status {
         if !start_time.is_finite() {
             log.error(&format!("fmi2SetupExperiment: startTime = {start_time}"));
-            return Status::Error;
+            return Status::Refused;
         }
         if let Some(s) = stop.filter(|s| !(s.is_finite() && *s >= start_time)) {
             log.error(&format!(
                 "fmi2SetupExperiment: stopTime = {s} must be finite and not before startTime = {start_time}"
             ));
-            return Status::Error;
+            return Status::Refused;
         }
         self.stop_time = stop;
         self.st.time = start_time;
@@ -345,7 +345,7 @@ impl Slave for LegApp {
             log.error(&format!(
                 "fmi2DoStep: currentCommunicationPoint {t} but the FMU is at time {now} (restore an FMU state to go back)"
             ));
-            return Status::Error;
+            return Status::Refused;
         }
         // FMI 2.0 section 2.1.6: computing past a defined stopTime is an error (with the
         // same rounding slack as the communication point).
@@ -355,12 +355,12 @@ impl Slave for LegApp {
                     "fmi2DoStep: the step to {} goes past stopTime = {stop} (fmi2SetupExperiment)",
                     t + h
                 ));
-                return Status::Error;
+                return Status::Refused;
             }
         }
         if let Err(e) = self.leg.check_step(t, h) {
             log.error(&format!("fmi2DoStep: {e}"));
-            return Status::Error;
+            return Status::Refused;
         }
         // Take the importer's clock, so that rounding in t + h does not accumulate.
         if t != now {
@@ -393,7 +393,7 @@ impl Slave for LegApp {
     fn get_real(&mut self, vr: &[u32], value: &mut [f64], log: &Logger) -> Status {
         for &r in vr {
             let Some(v) = self.var(r, Type::Real, log) else {
-                return Status::Error;
+                return Status::Refused;
             };
             if v.causality == Causality::Output && self.st.dirty {
                 let s = self.evaluate(log);
@@ -416,14 +416,14 @@ impl Slave for LegApp {
         // Check everything first, so a refused call changes nothing.
         for (&r, &x) in vr.iter().zip(value) {
             let Some(v) = self.var(r, Type::Real, log) else {
-                return Status::Error;
+                return Status::Refused;
             };
             if v.causality == Causality::Output {
                 log.error(&format!(
                     "fmi2SetReal: {} is an output, it cannot be set",
                     v.name
                 ));
-                return Status::Error;
+                return Status::Refused;
             }
             if v.causality == Causality::Parameter {
                 if phase == Phase::Stepping {
@@ -431,14 +431,14 @@ impl Slave for LegApp {
                         "fmi2SetReal: {} is a fixed parameter: set it before fmi2ExitInitializationMode",
                         v.name
                     ));
-                    return Status::Error;
+                    return Status::Refused;
                 }
                 if !(v.min..=v.max).contains(&x) {
                     log.error(&format!(
                         "fmi2SetReal: {} = {x} refused: allowed {}..={}",
                         v.name, v.min, v.max
                     ));
-                    return Status::Error;
+                    return Status::Refused;
                 }
             }
             if !x.is_finite() {
@@ -446,7 +446,7 @@ impl Slave for LegApp {
                     "fmi2SetReal: {} = {x} refused: inputs must be finite",
                     v.name
                 ));
-                return Status::Error;
+                return Status::Refused;
             }
             // Beyond min/max no posture or load is meaningful (a knee turned 100 rad puts the
             // tibia metres away along its extrapolated splines and the passive forces overflow).
@@ -455,7 +455,7 @@ impl Slave for LegApp {
                     "fmi2SetReal: {} = {x} refused: outside [{}, {}], the values this model can evaluate",
                     v.name, v.min, v.max
                 ));
-                return Status::Error;
+                return Status::Refused;
             }
         }
         let mut status = Status::Ok;
@@ -502,7 +502,7 @@ impl Slave for LegApp {
     fn get_integer(&mut self, vr: &[u32], value: &mut [i32], log: &Logger) -> Status {
         for (&r, out) in vr.iter().zip(value) {
             let Some(v) = self.var(r, Type::Integer, log) else {
-                return Status::Error;
+                return Status::Refused;
             };
             let role = v.role;
             *out = self
@@ -516,28 +516,28 @@ impl Slave for LegApp {
     fn set_integer(&mut self, vr: &[u32], value: &[i32], phase: Phase, log: &Logger) -> Status {
         for (&r, &x) in vr.iter().zip(value) {
             let Some(v) = self.var(r, Type::Integer, log) else {
-                return Status::Error;
+                return Status::Refused;
             };
             if phase == Phase::Stepping {
                 log.error(&format!(
                     "fmi2SetInteger: {} is a fixed parameter: set it before fmi2ExitInitializationMode",
                     v.name
                 ));
-                return Status::Error;
+                return Status::Refused;
             }
             if !(v.min..=v.max).contains(&(x as f64)) {
                 log.error(&format!(
                     "fmi2SetInteger: {} = {x} refused: allowed {}..={}",
                     v.name, v.min, v.max
                 ));
-                return Status::Error;
+                return Status::Refused;
             }
         }
         for (&r, &x) in vr.iter().zip(value) {
             let role = self.vars[r as usize].role;
             if let Err(e) = self.st.set_integer(role, x) {
                 log.error(&format!("fmi2SetInteger: {e}"));
-                return Status::Error;
+                return Status::Refused;
             }
             self.st.dirty = true;
         }
@@ -547,7 +547,7 @@ impl Slave for LegApp {
     fn get_boolean(&mut self, vr: &[u32], value: &mut [i32], log: &Logger) -> Status {
         for &r in vr {
             if self.var(r, Type::Boolean, log).is_none() {
-                return Status::Error;
+                return Status::Refused;
             }
         }
         if self.st.dirty {
@@ -578,7 +578,7 @@ impl Slave for LegApp {
                 v.name
             ));
         }
-        Status::Error
+        Status::Refused
     }
 
     fn new_state(&self) -> State {

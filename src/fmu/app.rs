@@ -724,7 +724,7 @@ mod tests {
         for v in &a.vars {
             k += 1;
             let frac = (k % 97) as f64 / 97.0;
-            let x = if k % 11 == 0 && v.min <= 0.0 && v.max >= 0.0 {
+            let x = if k.is_multiple_of(11) && v.min <= 0.0 && v.max >= 0.0 {
                 -0.0
             } else {
                 v.min + frac * (v.max - v.min)

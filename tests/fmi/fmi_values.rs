@@ -315,3 +315,27 @@ fn zeroing_a_default_direction_is_warned() {
     assert_eq!(f.set_real(&axis[2..], &[1.0]), OK);
     assert_eq!(f.set_real(&axis[2..], &[0.0]), WARNING);
 }
+
+/// A refused call leaves the instance exactly as it was: the next steps equal, bit for bit,
+/// those of an instance that never received it.
+#[test]
+fn a_refused_call_changes_nothing() {
+    let (a, b) = (Fmu::new("refused"), Fmu::new("clean"));
+    a.init(0.0);
+    b.init(0.0);
+    for k in 0..5 {
+        let t = k as f64 * 0.01;
+        if k == 2 {
+            let (vrs, mut vals) = inputs_at(t);
+            vals[3] = f64::NAN;
+            assert_eq!(a.set_real(&vrs, &vals), ERROR);
+            assert_eq!(a.set_real(&[vr("q.knee_angle_r")], &[100.0]), ERROR);
+            assert_eq!(a.set_real(&[9999], &[0.0]), ERROR);
+        }
+        assert_eq!(
+            bits(&a.step_with_inputs(t, 0.01)),
+            bits(&b.step_with_inputs(t, 0.01)),
+            "step {k}"
+        );
+    }
+}

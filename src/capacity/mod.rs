@@ -20,13 +20,13 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod dynamics;
-pub mod simplex;
 
 use crate::model::{ExternalLoad, Model, Workspace, PELVIS_DOF};
 use crate::muscle::{FiberVelocity, Thelen};
+use crate::solver::simplex::{Basis, DualSimplex, Lp, SimplexSettings, MAX_ROWS};
+use crate::solver::{SolveInfo, Status};
 use dynamics::{cholesky, cholesky_solve, mass_matrix, point_jacobian, MassMatrix, MAX_LEG};
 use nalgebra::Vector3;
-use simplex::{Basis, DualSimplex, Lp, LpInfo, LpStatus, SimplexSettings, MAX_ROWS};
 
 /// What the other coordinates do while one coordinate's capacity is maximised.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -248,7 +248,7 @@ pub struct CapacityWorkspace {
     pub f_max: Vec<f64>,
     pub out: CapacityOutputs,
     /// Per LP slot ([`Slot::index`]): what the last solve did.
-    pub lp_info: Vec<LpInfo>,
+    pub lp_info: Vec<SolveInfo>,
     /// Leg mass matrix (row-major, `n_leg²`) of the last step, and the bias
     /// `h = tau_id − M qdd` (N m): `M qdd + h = R f`.
     pub mass: MassMatrix,
@@ -345,7 +345,7 @@ impl Capacity {
                 qdd_min: vec![0.0; nl],
                 ..Default::default()
             },
-            lp_info: vec![LpInfo::default(); Slot::count(nl)],
+            lp_info: vec![SolveInfo::default(); Slot::count(nl)],
             mass: [0.0; MAX_LEG * MAX_LEG],
             bias: vec![0.0; nl],
             tau_own: vec![0.0; nl],
@@ -413,7 +413,9 @@ impl Capacity {
         let r = &ws.moment_arm;
         let qdd_leg = &qdd[PELVIS_DOF..];
         // Slots not solved this step (mode 0's closed forms) read `Unsolved`.
-        cws.lp_info.iter_mut().for_each(|i| *i = LpInfo::default());
+        cws.lp_info
+            .iter_mut()
+            .for_each(|i| *i = SolveInfo::default());
 
         // Mode 0: each muscle at the bound its moment arm points to (closed form).
         for c in 0..nl {
@@ -525,7 +527,7 @@ impl Capacity {
             st.iterations += info.iterations;
             st.warm_started += info.warm_started as u32;
             match info.status {
-                LpStatus::Optimal => {
+                Status::Solved => {
                     if cws.record == Some(slot) {
                         cws.recorded.copy_from_slice(&cws.simplex.x[..nm]);
                         cws.recorded_ok = true;
@@ -533,7 +535,7 @@ impl Capacity {
                     st.lp_solved += 1;
                     Some(info.objective)
                 }
-                LpStatus::Infeasible => {
+                Status::Infeasible => {
                     st.lp_infeasible += 1;
                     st.feasible = false;
                     None
@@ -546,8 +548,8 @@ impl Capacity {
             }
         };
         let skip = |cws: &mut CapacityWorkspace, st: &mut CapacityStatus, slot: Slot| {
-            cws.lp_info[slot.index(nl)] = LpInfo {
-                status: LpStatus::Infeasible,
+            cws.lp_info[slot.index(nl)] = SolveInfo {
+                status: Status::Infeasible,
                 ..Default::default()
             };
             st.lp_infeasible += 1;

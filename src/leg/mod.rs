@@ -20,7 +20,6 @@ pub mod derivatives;
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::{Carry, Criterion, SoSettings, StaticOptimization};
-use crate::capacity::simplex::{Basis, LpStatus};
 use crate::capacity::{
     Capacity, CapacityInputs, CapacitySettings, CapacityStatus, CapacityWorkspace, Slot,
 };
@@ -28,6 +27,7 @@ use crate::fatigue::{
     DriveBasis, Fatigue, FatigueError, FatigueModel, MuscleGroup, ThreeCompartmentParams,
 };
 use crate::model::{ExternalLoad, Model, Workspace};
+use crate::solver::simplex::Basis;
 use crate::solver::Status as SolverStatus;
 pub use derivatives::{Derivatives, History};
 
@@ -621,7 +621,7 @@ impl Leg {
                 "at time {time} a capacity LP has no solution; reported as 0 with capacity.feasible = false:"
             );
             for (k, info) in self.cws.lp_info.iter().enumerate() {
-                if matches!(info.status, LpStatus::Optimal | LpStatus::Unsolved) {
+                if matches!(info.status, SolverStatus::Solved | SolverStatus::Unsolved) {
                     continue;
                 }
                 let Some(slot) = Slot::from_index(k, legs.len()) else {

@@ -4,9 +4,10 @@
 //!   the equality multipliers; allocation-free after construction, warm-started.
 //! - [`cost`]: the separable strictly convex costs it accepts (`w x²`, `w |x|^p`, or your own).
 //! - [`reference`]: the same problem through Clarabel (interior point), for tests and benches.
+//! - [`simplex`]: the warm-started bounded dual simplex of the capacity LPs; it reports the
+//!   same [`Status`] and [`SolveInfo`] as the dual kernel.
 //! - [`lp`]: linear programs through Clarabel: criterion 4's min-max, and the reference the
-//!   capacity LPs are tested against (those run on the warm-started bounded dual simplex of
-//!   `crate::capacity::simplex`), with the box-only fast path.
+//!   capacity LPs are tested against, with the box-only fast path.
 //! - [`testgen`]: deterministic synthetic problems of the leg's shape.
 //!
 //! ```
@@ -33,6 +34,7 @@ pub mod dual;
 pub mod lp;
 pub mod reference;
 pub mod settings;
+pub mod simplex;
 pub mod testgen;
 
 pub use cost::{PowerCost, QuadraticCost, SeparableCost};

@@ -103,9 +103,10 @@ pub struct SolveInfo {
     pub status: Status,
     /// Newton steps (kernel) or interior-point iterations (Clarabel helpers).
     pub iterations: u32,
-    /// Derivative evaluations spent in line searches (kernel only).
+    /// Derivative evaluations spent in line searches (dual Newton kernel only).
     pub linesearch_evals: u32,
-    /// `‖A x − b‖∞` at the returned point, in the units of `b`.
+    /// `‖A x − b‖∞` at the returned point, in the units of `b` (0 from the simplex, which
+    /// accepts a point only within its primal tolerance).
     pub primal_residual: f64,
     /// Objective value at the returned point.
     pub objective: f64,

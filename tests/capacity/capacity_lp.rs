@@ -3,9 +3,9 @@
 //! problems of the leg's shape: Clarabel's optimum, and the kernel's own dual certificate
 //! (the weak-duality bound `bᵀy + Σ_j max(d_j l_j, d_j u_j)` must meet `cᵀx`, and `x` must be
 //! feasible), cold and warm started; and infeasible problems must be reported so.
-use myofmu::capacity::simplex::{Basis, DualSimplex, Lp, LpStatus, SimplexSettings};
 use myofmu::solver::lp::maximise_linear;
 use myofmu::solver::reference::reference_settings;
+use myofmu::solver::simplex::{Basis, DualSimplex, Lp, SimplexSettings};
 use myofmu::solver::testgen::Rng;
 use myofmu::solver::{Problem, Status};
 
@@ -140,7 +140,7 @@ fn random_problems_match_clarabel_and_certify() {
         let p = random(&mut rng, m, 43, scalar);
         let mut basis = Basis::new(50);
         let info = ds.solve(&p.lp(), &mut basis, &s);
-        assert_eq!(info.status, LpStatus::Optimal, "trial {trial}");
+        assert_eq!(info.status, Status::Solved, "trial {trial}");
         let (feas, gap) = certificate(&p, &ds.x[..p.n], ds.duals(p.m));
         worst_gap = worst_gap.max(gap.abs());
         worst_feas = worst_feas.max(feas);
@@ -180,7 +180,7 @@ fn warm_start_on_a_drifting_sequence() {
             *b += 0.2 * rng.range(-1.0, 1.0);
         }
         let info = ds.solve(&base.lp(), &mut basis, &s);
-        if info.status != LpStatus::Optimal {
+        if info.status != Status::Solved {
             continue;
         }
         let (feas, gap) = certificate(&base, &ds.x[..base.n], ds.duals(base.m));
@@ -218,7 +218,7 @@ fn infeasible_problems_are_reported() {
         p.b[k] = 1.5 * reach + 1.0;
         let mut basis = Basis::new(50);
         let info = ds.solve(&p.lp(), &mut basis, &s);
-        assert_eq!(info.status, LpStatus::Infeasible, "trial {trial}");
+        assert_eq!(info.status, Status::Infeasible, "trial {trial}");
         if trial % 10 == 0 {
             let prob = Problem::new(p.m, p.n, &p.a, &p.b, &p.l, &p.u);
             let r = maximise_linear(&p.c, &prob, reference_settings());
@@ -249,7 +249,7 @@ fn dependent_rows_and_fixed_variables() {
         }
         let mut basis = Basis::new(50);
         let info = ds.solve(&p.lp(), &mut basis, &s);
-        assert_eq!(info.status, LpStatus::Optimal, "trial {trial}");
+        assert_eq!(info.status, Status::Solved, "trial {trial}");
         let (feas, gap) = certificate(&p, &ds.x[..p.n], ds.duals(p.m));
         assert!(gap.abs() < 1e-9 && feas < 1e-9, "gap {gap} feas {feas}");
         check_against_clarabel(&p, info.objective);

@@ -8,7 +8,6 @@
 //! Clarabel (`solver::lp::maximise_linear`). Also the mass matrix itself.
 use crate::support::common;
 
-use myofmu::capacity::simplex::LpStatus;
 use myofmu::capacity::{
     Capacity, CapacityInputs, CapacityMode, CapacitySettings, CapacityWorkspace,
     FiberVelocityScheme, Slot,
@@ -228,16 +227,16 @@ impl Builder {
     }
 }
 
-fn check(name: &str, ours: f64, status: LpStatus, reference: (Status, f64), stats: &mut Stats) {
+fn check(name: &str, ours: f64, status: Status, reference: (Status, f64), stats: &mut Stats) {
     match (status, reference.0) {
-        (LpStatus::Optimal, s) if s.is_solved() => {
+        (Status::Solved, s) if s.is_solved() => {
             let err = (ours - reference.1).abs();
             let tol = 1e-5 * (1.0 + reference.1.abs());
             assert!(err <= tol, "{name}: ours {ours} Clarabel {}", reference.1);
             stats.worst = stats.worst.max(err / (1.0 + reference.1.abs()));
             stats.solved += 1;
         }
-        (LpStatus::Infeasible, Status::Infeasible) => {
+        (Status::Infeasible, Status::Infeasible) => {
             assert_eq!(ours, 0.0);
             stats.infeasible += 1;
             let kind: String = name
@@ -343,11 +342,7 @@ fn every_lp_matches_an_independent_clarabel_solution() {
                         }
                         (Status::Solved, sign * v)
                     };
-                    let lp = if keep {
-                        status(slot)
-                    } else {
-                        LpStatus::Optimal
-                    };
+                    let lp = if keep { status(slot) } else { Status::Solved };
                     check(
                         &format!("trial {trial} {mode:?} qdd {c} {sign}"),
                         ours,

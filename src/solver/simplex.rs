@@ -23,22 +23,10 @@
 // Loops index several parallel arrays at once; ranges read clearer here.
 #![allow(clippy::needless_range_loop)]
 
+use super::{SolveInfo, Status};
+
 /// Most equality rows the kernel takes.
 pub const MAX_ROWS: usize = 8;
-
-/// Outcome of one LP solve.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum LpStatus {
-    #[default]
-    Unsolved,
-    Optimal,
-    /// No `x` in the box satisfies `A x = b` (to the primal tolerance).
-    Infeasible,
-    /// Iteration limit reached; the result is not trusted (reported as 0 by callers).
-    MaxIterations,
-    /// Dimensions, non-finite data or `l > u`.
-    InvalidInput,
-}
 
 /// Kernel settings.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -67,16 +55,6 @@ impl Default for SimplexSettings {
             warm_start: true,
         }
     }
-}
-
-/// What one solve did.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct LpInfo {
-    pub status: LpStatus,
-    /// `cᵀx` at the returned point (0 unless optimal).
-    pub objective: f64,
-    pub iterations: u32,
-    pub warm_started: bool,
 }
 
 /// A basis to warm start from: basic variable per row and the bound each nonbasic variable
@@ -239,10 +217,10 @@ impl DualSimplex {
     }
 
     /// Solves `lp`, warm-starting from and updating `basis`. Allocates nothing.
-    pub fn solve(&mut self, lp: &Lp, basis: &mut Basis, s: &SimplexSettings) -> LpInfo {
-        let mut info = LpInfo::default();
+    pub fn solve(&mut self, lp: &Lp, basis: &mut Basis, s: &SimplexSettings) -> SolveInfo {
+        let mut info = SolveInfo::default();
         if !lp.valid() || lp.n > self.n_max || basis.at_upper.len() < lp.n + lp.m {
-            info.status = LpStatus::InvalidInput;
+            info.status = Status::InvalidInput;
             return info;
         }
         let (m, n) = (lp.m, lp.n);
@@ -317,7 +295,7 @@ impl DualSimplex {
                 if since_factor > 0 {
                     // Accept optimality only on a fresh factorisation.
                     if !self.factor(lp, basis) {
-                        info.status = LpStatus::MaxIterations;
+                        info.status = Status::MaxIterations;
                         return info;
                     }
                     since_factor = 0;
@@ -326,7 +304,7 @@ impl DualSimplex {
                 break;
             }
             if info.iterations >= s.max_iter {
-                info.status = LpStatus::MaxIterations;
+                info.status = Status::MaxIterations;
                 return info;
             }
             info.iterations += 1;
@@ -366,7 +344,7 @@ impl DualSimplex {
             let ptol = s.tol_pivot * amax.max(1e-300);
             self.cand.retain(|&(_, j)| self.alpha[j].abs() >= ptol);
             if self.cand.is_empty() {
-                info.status = LpStatus::Infeasible;
+                info.status = Status::Infeasible;
                 return info;
             }
             // Bound-flipping ratio test: the dual objective's slope starts at the primal
@@ -402,7 +380,7 @@ impl DualSimplex {
                 if slope - self.alpha[j].abs() * (u - l)
                     > s.tol_primal * (1.0 + lr.abs().max(ur.abs()))
                 {
-                    info.status = LpStatus::Infeasible;
+                    info.status = Status::Infeasible;
                     return info;
                 }
             }
@@ -429,7 +407,7 @@ impl DualSimplex {
             let piv = self.col[r];
             if piv.abs() < 1e-12 {
                 if !self.factor(lp, basis) {
-                    info.status = LpStatus::MaxIterations;
+                    info.status = Status::MaxIterations;
                     return info;
                 }
                 since_factor = 0;
@@ -451,7 +429,7 @@ impl DualSimplex {
             since_factor += 1;
             if since_factor >= s.refactor_every {
                 if !self.factor(lp, basis) {
-                    info.status = LpStatus::MaxIterations;
+                    info.status = Status::MaxIterations;
                     return info;
                 }
                 since_factor = 0;
@@ -476,7 +454,7 @@ impl DualSimplex {
             *v = -*v;
         }
         info.objective = lp.c.iter().zip(&self.x[..n]).map(|(c, x)| c * x).sum();
-        info.status = LpStatus::Optimal;
+        info.status = Status::Solved;
         info
     }
 

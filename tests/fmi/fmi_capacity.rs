@@ -1,24 +1,12 @@
-//! Capacity outputs through the FMI entry points: OpenSim's maximal torques and muscle bounds
-//! at its static postures, equality with the library, the velocity effect (Komura 1999,
+//! Capacity outputs through the FMI entry points: equality with the library, the velocity effect (Komura 1999,
 //! Figure 12), the infeasible and singular cases (0 or the cap, a flag, one warning), and FMU
 //! states that replay the warm-started LPs bit for bit.
-use crate::support::common;
 use crate::support::fmi_support;
 
 use fmi_support::*;
 use fmi_sys::fmi2::fmi2FMUstate;
 use myofmu::fmi::exports::*;
 use myofmu::model::{ExternalLoad, Model, Workspace};
-
-const LEG: [&str; 7] = [
-    "hip_flexion_r",
-    "hip_adduction_r",
-    "hip_rotation_r",
-    "knee_angle_r",
-    "ankle_angle_r",
-    "subtalar_angle_r",
-    "mtp_angle_r",
-];
 
 /// fmi2ExitInitializationMode, which evaluates: a warning (an infeasible ratio LP at an
 /// extreme posture, a singular foot LP) is allowed.
@@ -27,72 +15,9 @@ fn exit_init(f: &Fmu) {
     assert!(s <= WARNING, "{:?}", f.messages());
 }
 
-/// An instance at a static leg posture, evaluated at fmi2ExitInitializationMode (no previous
-/// step, so the compliant tendon's fiber velocity is zero).
-fn at_posture(leg: &[f64], tendon: i32, mode: i32) -> Fmu {
-    let f = Fmu::new("cap");
-    assert_eq!(
-        f.set_integer(&[vr("tendon"), vr("capacity_mode")], &[tendon, mode]),
-        OK
-    );
-    f.setup(0.0);
-    for (c, v) in LEG.iter().zip(leg) {
-        f.set(&format!("q.{c}"), *v);
-    }
-    exit_init(&f);
-    f
-}
-
-#[test]
-fn static_max_torques_and_bounds_match_opensim() {
-    let (Some(tp), Some(bp)) = (
-        common::reference("geometry/gait2392_max_torque.csv"),
-        common::reference("geometry/gait2392_muscle_bounds.csv"),
-    ) else {
-        return;
-    };
-    let torques = common::read_csv(&tp);
-    let bounds = common::read_csv(&bp);
-    let (mut worst_t, mut worst_f, mut n_bounds) = (0.0f64, 0.0f64, 0);
-    let mut row = 0;
-    for k in 0..torques.rows.len() {
-        let leg: Vec<f64> = LEG.iter().map(|c| torques.f(k, c)).collect();
-        let f = at_posture(&leg, 1, 0);
-        for c in LEG {
-            for (out, col) in [("tau_max", "max"), ("tau_min", "min")] {
-                let ours = f.real(&format!("{out}.{c}"));
-                let theirs = torques.f(k, &format!("{col}_{c}"));
-                let err = (ours - theirs).abs();
-                assert!(
-                    err <= 1.0f64.max(0.01 * theirs.abs()),
-                    "posture {k} {out}.{c}: {ours} vs OpenSim {theirs}"
-                );
-                worst_t = worst_t.max(err / theirs.abs().max(1.0));
-            }
-        }
-        // The full-activation bound is the fmax output; OpenSim's minimum-activation bound
-        // enters every tau_min / tau_max above.
-        while row < bounds.rows.len() && bounds.f(row, "posture") as usize == k {
-            let name = bounds.s(row, "muscle");
-            let ours = f.real(&format!("muscle.{name}.fmax"));
-            let theirs = bounds.f(row, "fmax");
-            let err = (ours - theirs).abs();
-            assert!(
-                err <= 0.5f64.max(0.005 * theirs.abs()),
-                "posture {k} {name}: fmax {ours} vs OpenSim {theirs}"
-            );
-            worst_f = worst_f.max(err / theirs.abs().max(100.0));
-            n_bounds += 1;
-            row += 1;
-        }
-    }
-    assert!(n_bounds > 1000, "only {n_bounds} bounds compared");
-    eprintln!(
-        "FMU, {} postures: worst tau_max/tau_min error {worst_t:.2e} (relative, floor 1 N m); \
-         {n_bounds} fmax values, worst {worst_f:.2e} (relative, floor 100 N)",
-        torques.rows.len()
-    );
-}
+// OpenSim's maximal torques and bounds at its 44 static postures are checked through the FMU
+// in `fmi_compliant::held_still_bounds_and_capacity_stay_opensims_at_every_step`, at
+// initialization and after each of 20 steps.
 
 /// The FMU's outputs equal the library's `Capacity::compute` on the same bounds (rigid
 /// tendon: static optimisation bounds plus passive force), in both modes, along a motion.

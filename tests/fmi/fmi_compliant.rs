@@ -80,9 +80,11 @@ fn fmax(f: &Fmu, names: &[String]) -> Vec<f64> {
         .collect()
 }
 
-/// OpenSim's static postures (zero speeds), held for 20 steps of 1 ms: every step's `fmax`
-/// and every `tau_max` / `tau_min` stay OpenSim's (max(1 %, 1 N) and max(1 %, 1 N m)), and
-/// every step gives the same bounds bit for bit.
+/// OpenSim's static postures (zero speeds), evaluated at fmi2ExitInitializationMode and then
+/// held for 20 steps of 1 ms: at initialization and after every step, `fmax` is within
+/// max(0.5 %, 0.5 N) of OpenSim's full-activation equilibrium and every `tau_max` / `tau_min`
+/// within max(1 %, 1 N m) of OpenSim's maxima (its minimum-activation bounds enter them), and
+/// every step gives the bounds of the first bit for bit.
 #[test]
 fn held_still_bounds_and_capacity_stay_opensims_at_every_step() {
     let (Some(tp), Some(bp)) = (
@@ -110,12 +112,12 @@ fn held_still_bounds_and_capacity_stay_opensims_at_every_step() {
             .collect();
         assert_eq!(theirs.len(), 43);
         let mut first: Option<Vec<u64>> = None;
-        for step in 0..20 {
-            assert!(
-                f.do_step(step as f64 * 1e-3, 1e-3) <= WARNING,
-                "{:?}",
-                f.messages()
-            );
+        // Step 0 is the evaluation of fmi2ExitInitializationMode, 1..=20 those after steps.
+        for step in 0..=20 {
+            if step > 0 {
+                let t = (step - 1) as f64 * 1e-3;
+                assert!(f.do_step(t, 1e-3) <= WARNING, "{:?}", f.messages());
+            }
             let ours = fmax(&f, &names);
             match &first {
                 None => first = Some(bits(&ours)),
@@ -128,7 +130,7 @@ fn held_still_bounds_and_capacity_stay_opensims_at_every_step() {
             for &(m, th) in &theirs {
                 let err = (ours[m] - th).abs();
                 assert!(
-                    err <= 1.0f64.max(0.01 * th),
+                    err <= 0.5f64.max(0.005 * th),
                     "posture {k} step {step} {}: fmax {} vs OpenSim {th}",
                     names[m],
                     ours[m]
@@ -150,8 +152,9 @@ fn held_still_bounds_and_capacity_stay_opensims_at_every_step() {
             checked += 1;
         }
     }
+    assert_eq!(checked, 21 * torques.rows.len());
     eprintln!(
-        "{checked} still steps at {} postures: worst fmax error {worst_f:.2e} (relative, floor 100 N), worst tau_max/min {worst_t:.2e} (relative, floor 1 N m)",
+        "{checked} evaluations (initialization and 20 still steps) at {} postures: worst fmax error {worst_f:.2e} (relative, floor 100 N), worst tau_max/min {worst_t:.2e} (relative, floor 1 N m)",
         torques.rows.len()
     );
 }

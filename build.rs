@@ -14,9 +14,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-#[allow(dead_code)]
-#[path = "src/fmu/interface.rs"]
-mod interface;
+use myofmu_interface as interface;
 
 const DEFAULT_MODEL: &str = "data/gait2392_r.json";
 
@@ -31,12 +29,8 @@ fn main() {
     ] {
         println!("cargo:rerun-if-env-changed={v}");
     }
-    for f in [
-        "build.rs",
-        "src/fmu/interface.rs",
-        "src/fatigue/groups.rs",
-        "src/fmi/exports.rs",
-    ] {
+    // The interface crate is a build-dependency: cargo reruns this script when it changes.
+    for f in ["build.rs", "src/fmi/exports.rs"] {
         println!("cargo:rerun-if-changed={f}");
     }
 
@@ -83,7 +77,7 @@ fn main() {
 
     if should_package() {
         // The FMU holds the whole library: rebuild it whenever any source changes.
-        for f in ["src", "Cargo.toml", "Cargo.lock"] {
+        for f in ["src", "interface", "Cargo.toml", "Cargo.lock"] {
             println!("cargo:rerun-if-changed={f}");
         }
         package(&manifest, &out, &xml, &model_path, &model_file, &header);

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Plot hip, knee and ankle reaction forces under the six recruitment criteria
-(paper 001, Figure 2) from target/criteria_reactions.csv (cargo run --release --example
+(the recruitment-criteria paper, "Influence of muscle recruitment criteria on joint
+reaction forces during human gait", Figure 2) from target/criteria_reactions.csv (cargo run --release --example
 criteria_reactions). Usage: plot_criteria_reactions.py [CSV] [PNG]"""
 import csv
 import sys

@@ -13,12 +13,12 @@ if [ ! -x .venv/bin/python ]; then
     exit 2
 fi
 
-printf '\n== cargo test --release\n'
+printf "\n== cargo test --release --workspace\n"
 # Tests that cannot run for want of data or tools (../shared, OpenSim, a legacy model) append
 # a line here (tests/support/common.rs `skipped`); the count is printed after the run.
 SKIPS=target/tmp/skipped-tests.log
 mkdir -p target/tmp && rm -f "$SKIPS"
-cargo test --release || { echo "error: cargo test failed" >&2; exit 1; }
+cargo test --release --workspace || { echo "error: cargo test failed" >&2; exit 1; }
 if [ -s "$SKIPS" ]; then
     printf '\n== %d Rust checks SKIPPED (they passed without checking):\n' "$(wc -l < "$SKIPS")"
     sed 's/^/   /' "$SKIPS"

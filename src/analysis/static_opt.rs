@@ -21,7 +21,7 @@
 //! Reserves: one ideal actuator per leg coordinate with optimal torque `reserve_torque`,
 //! priced like the most expensive muscle at full activation, so they only carry what the
 //! muscles cannot.
-use crate::model::{Model, Workspace};
+use crate::model::{Model, MuscleModels, Workspace};
 use crate::muscle::curves::activation_rate;
 use crate::muscle::thelen::{FiberVelocity, Thelen};
 use crate::solver::lp::minimise_max_ratio;
@@ -116,7 +116,7 @@ impl Default for SoSettings {
 /// [`StaticOptimization::solve`] allocates nothing except for criterion 4 (Clarabel).
 #[derive(Clone, Debug)]
 pub struct StaticOptimization {
-    muscles: Vec<Thelen>,
+    muscles: MuscleModels,
     solver: DualSolver,
     /// Problem data: `m` rows (leg coordinates), `n` = muscles + reserves, column-major.
     a: Vec<f64>,
@@ -155,15 +155,17 @@ pub struct Previous<'a> {
 
 impl StaticOptimization {
     pub fn new(model: &Model) -> StaticOptimization {
+        Self::with_muscles(model, model.thelen_models())
+    }
+
+    /// With muscle models already built from `model` (e.g. shared with the capacity LPs).
+    pub fn with_muscles(model: &Model, muscles: MuscleModels) -> StaticOptimization {
         let nm = model.muscles.len();
+        assert_eq!(muscles.len(), nm, "one muscle model per muscle");
         let m = model.n_leg();
         let n = nm + m;
         StaticOptimization {
-            muscles: model
-                .muscles
-                .iter()
-                .map(|mu| Thelen::new(&mu.params))
-                .collect(),
+            muscles,
             solver: DualSolver::new(n, m, Settings::default()).expect("default settings are valid"),
             a: vec![0.0; m * n],
             b: vec![0.0; m],

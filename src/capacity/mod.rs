@@ -21,8 +21,8 @@
 
 pub mod dynamics;
 
-use crate::model::{ExternalLoad, Model, Workspace, PELVIS_DOF};
-use crate::muscle::{FiberVelocity, Thelen};
+use crate::model::{ExternalLoad, Model, MuscleModels, Workspace, PELVIS_DOF};
+use crate::muscle::FiberVelocity;
 use crate::solver::simplex::{Basis, DualSimplex, Lp, SimplexSettings, MAX_ROWS};
 use crate::solver::{SolveInfo, Status};
 use dynamics::{cholesky, cholesky_solve, mass_matrix, point_jacobian, MassMatrix, MAX_LEG};
@@ -78,18 +78,11 @@ pub struct CapacitySettings {
     pub simplex: SimplexSettings,
 }
 
-/// Under the ball of the foot: below the gait2392 mtp joint centre (0.1788, -0.002,
-/// 0.00108 in calcn_r) by 2.3 cm, about the depth of the sole under the metatarsal heads.
-/// For a left leg the z component changes sign (see [`default_foot_point`]).
-pub const FOOT_POINT_R: [f64; 3] = [0.1788, -0.025, 0.00108];
+pub use myofmu_interface::FOOT_POINT_R;
 
 /// [`FOOT_POINT_R`], mirrored for a left leg.
 pub fn default_foot_point(model: &Model) -> [f64; 3] {
-    let mut p = FOOT_POINT_R;
-    if model.side == "l" {
-        p[2] = -p[2];
-    }
-    p
+    myofmu_interface::default_foot_point(&model.side)
 }
 
 impl CapacitySettings {
@@ -237,7 +230,7 @@ pub struct Capacity {
     /// Body whose joint is the hip (femur) and the foot body (calcn).
     pub femur: usize,
     pub foot: usize,
-    pub muscles: Vec<Thelen>,
+    pub muscles: MuscleModels,
 }
 
 /// Per-instance scratch and results.
@@ -312,7 +305,17 @@ impl CapacityWorkspace {
 
 impl Capacity {
     pub fn new(model: &Model) -> Capacity {
+        Self::with_muscles(model, model.thelen_models())
+    }
+
+    /// With muscle models already built from `model` (e.g. shared with the static optimisation).
+    pub fn with_muscles(model: &Model, muscles: MuscleModels) -> Capacity {
         let n_leg = model.n_leg();
+        assert_eq!(
+            muscles.len(),
+            model.muscles.len(),
+            "one muscle model per muscle"
+        );
         assert!(n_leg <= MAX_LEG.min(MAX_ROWS), "too many leg coordinates");
         let femur = model
             .joints
@@ -324,11 +327,7 @@ impl Capacity {
             n_muscles: model.muscles.len(),
             femur,
             foot: model.foot_body(),
-            muscles: model
-                .muscles
-                .iter()
-                .map(|m| Thelen::new(&m.params))
-                .collect(),
+            muscles,
         }
     }
 

@@ -18,7 +18,9 @@
 //! Units SI (s).
 
 pub mod giat;
-pub mod groups;
+/// The muscle groups live with the interface, which names the `strength_scale.<group>` and
+/// three-compartment parameters after them and starts them at their published defaults.
+pub use myofmu_interface::groups;
 pub mod three_compartment;
 
 use std::fmt;
@@ -258,7 +260,7 @@ impl Fatigue {
                             DriveBasis::Fresh => a,
                             DriveBasis::Remaining => a * x.capacity(),
                         };
-                        x = p.rk4(x, tl, rest, h);
+                        x = three_compartment::rk4(p, x, tl, rest, h);
                     }
                     self.state[n + i] = x.active;
                     self.state[2 * n + i] = x.fatigued;

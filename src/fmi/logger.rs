@@ -23,18 +23,14 @@ pub enum Category {
     Calls,
 }
 
-/// Names, in [`Category`] order, plus `logAll` which switches all of them.
-pub const CATEGORIES: [&str; 5] = [
-    "logStatusWarning",
-    "logStatusError",
-    "logStatusFatal",
-    "logCalls",
-    "logAll",
-];
+/// Names and descriptions, in [`Category`] order, plus `logAll` which switches all of them: the
+/// interface's list, which the modelDescription declares.
+use myofmu_interface::LOG_CATEGORIES as CATEGORIES;
+const _: () = assert!(CATEGORIES.len() == 5);
 
 impl Category {
     pub fn name(self) -> &'static str {
-        CATEGORIES[self as usize]
+        CATEGORIES[self as usize].0
     }
 }
 
@@ -137,12 +133,16 @@ impl Logger {
         // Check all names first, so an unknown one changes nothing.
         let mut idx = Vec::with_capacity(categories.len());
         for c in categories {
-            match CATEGORIES.iter().position(|k| k == c) {
+            match CATEGORIES.iter().position(|k| k.0 == *c) {
                 Some(i) => idx.push(i),
                 None => {
                     return Err(format!(
                         "unknown log category {c:?}; known: {}",
-                        CATEGORIES.join(", ")
+                        CATEGORIES
+                            .iter()
+                            .map(|k| k.0)
+                            .collect::<Vec<_>>()
+                            .join(", ")
                     ))
                 }
             }

@@ -13,9 +13,7 @@ use serde::{Deserialize, Serialize};
 use super::interface::{self, Causality, Role, Spec, Type, Variable};
 use crate::fmi::{Logger, Phase, Slave, Status};
 use crate::leg::{Inputs, Leg, Memory, Outputs, Params};
-use crate::model::{Model, PELVIS_DOF};
-
-const _: () = assert!(PELVIS_DOF == interface::PELVIS_DOF);
+use crate::model::Model;
 
 /// Everything that decides future outputs: what fmi2GetFMUstate saves.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -849,13 +847,5 @@ mod tests {
         let s = a.new_state();
         let good = encode(&s);
         assert!(a.deserialize_state(&good, &mut t).is_ok());
-    }
-
-    #[test]
-    fn interface_constants_match_the_libraries() {
-        use crate::fatigue::MuscleGroup;
-        let names: Vec<&str> = MuscleGroup::ALL.iter().map(|g| g.name()).collect();
-        assert_eq!(names, interface::muscle_groups().collect::<Vec<_>>());
-        assert_eq!(crate::capacity::FOOT_POINT_R, interface::FOOT_POINT_R);
     }
 }

@@ -1,8 +1,8 @@
-//! The bridge between the leg model and the FMI glue: the variable table ([`interface`],
-//! shared with build.rs) and the slave that steps the model ([`app`]).
+//! The bridge between the leg model and the FMI glue: the variable table ([`interface`], the
+//! `myofmu-interface` crate that build.rs also uses) and the slave that steps the model ([`app`]).
 
 pub mod app;
-pub mod interface;
+pub use myofmu_interface as interface;
 
 pub use app::LegApp;
 

@@ -210,12 +210,14 @@ impl Leg {
         let names: Vec<&str> = model.muscles.iter().map(|m| m.name.as_str()).collect();
         let fatigue = Fatigue::new(&names, FatigueModel::None)
             .map_err(|e| format!("{e} (fatigue groups are defined for gait2392's muscles)"))?;
-        let cap = Capacity::new(&model);
+        // One list of muscle models for both: their force bounds come from the same muscles.
+        let muscles = model.thelen_models();
+        let cap = Capacity::with_muscles(&model, muscles.clone());
         let nc = model.n_coordinates();
         let nm = model.muscles.len();
         Ok(Leg {
             ws: Workspace::new(&model),
-            so: StaticOptimization::new(&model),
+            so: StaticOptimization::with_muscles(&model, muscles),
             cws: cap.workspace(),
             cap,
             group: (0..nm).map(|i| fatigue.group(i).index()).collect(),

@@ -23,7 +23,10 @@ use serde::{Deserialize, Serialize};
 pub use functions::Function;
 pub use workspace::{ExternalLoad, Workspace, MAX_LEG};
 
-use crate::muscle::ThelenParams;
+use crate::muscle::{Thelen, ThelenParams};
+
+/// Each muscle's [`Thelen`] model, in model order, shared without copying.
+pub type MuscleModels = std::sync::Arc<[Thelen]>;
 
 /// Identifies the data format written under `data/`.
 pub const FORMAT: &str = "myofmu-leg/1";
@@ -132,8 +135,8 @@ pub enum PathPoint {
     },
 }
 
-/// Number of pelvis coordinates that lead [`Model::coordinates`].
-pub const PELVIS_DOF: usize = 6;
+/// Number of pelvis coordinates that lead [`Model::coordinates`] (the interface's constant).
+pub use myofmu_interface::PELVIS_DOF;
 
 impl Model {
     /// Reads a model in the project's JSON format.
@@ -162,6 +165,16 @@ impl Model {
             }
         }
         Ok(m)
+    }
+
+    /// The Thelen (2003) model of every muscle, built once and shared (read-only) by whatever
+    /// needs it in one instance: the static optimisation and the capacity LPs take the same
+    /// list, so their force bounds cannot come from differently built muscles.
+    pub fn thelen_models(&self) -> MuscleModels {
+        self.muscles
+            .iter()
+            .map(|m| Thelen::new(&m.params))
+            .collect()
     }
 
     pub fn load(path: &std::path::Path) -> Result<Model, String> {

@@ -133,9 +133,22 @@ fn interface_names_follow_the_model() {
 }
 
 #[test]
-fn log_categories_agree_with_the_glue() {
-    let xml: Vec<&str> = interface::LOG_CATEGORIES.iter().map(|c| c.0).collect();
-    assert_eq!(xml, myofmu::fmi::logger::CATEGORIES);
+fn every_declared_log_category_is_accepted() {
+    // The categories of the XML the FMU ships, each switched on alone through the glue.
+    let xml = interface::model_description(myofmu::fmu::EMBEDDED_MODEL).unwrap();
+    let doc = roxmltree::Document::parse(&xml).unwrap();
+    let names: Vec<&str> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("Category"))
+        .filter_map(|n| n.attribute("name"))
+        .collect();
+    assert_eq!(names.len(), 5, "{names:?}");
+    let mut log = myofmu::fmi::Logger::new(None, std::ptr::null_mut(), "i", false);
+    for n in &names {
+        log.set_debug_logging(true, &[n])
+            .unwrap_or_else(|e| panic!("{n}: {e}"));
+    }
+    assert!(log.set_debug_logging(true, &["logNothing"]).is_err());
 }
 
 #[test]

@@ -1,33 +1,35 @@
-//! The FMU's public interface: the variable table, the modelDescription.xml and the GUID, all
-//! built from the model data alone.
+//! myofmu's FMI interface: the variable table, the modelDescription.xml and the GUID, all
+//! built from the model data alone, and the few facts of the model they show.
 //!
-//! This one file is compiled twice: by build.rs (`#[path]`, to write the XML that goes into the
-//! FMU) and by the library (to dispatch value references at run time), so the XML and the
-//! running FMU cannot disagree. It may therefore use only std and serde_json, and the fatigue
-//! groups file (std only), included below for the muscle groups and their published defaults.
+//! A crate of its own so that there is one copy: build.rs (a build-dependency) writes the XML
+//! that goes into the FMU with it, and the library (`myofmu::fmu::interface` re-exports it)
+//! dispatches value references with it at run time, so the XML and the running FMU cannot
+//! disagree. It knows nothing of FMI's C API nor of the biomechanics' algorithms: what it
+//! holds of the model is what the variables name or start from ([`PELVIS_DOF`],
+//! [`FOOT_POINT_R`], the muscle [`groups`] with their published fatigue defaults).
 //!
-//! To add variables (append them, so earlier value references stay):
-//! 1. the quantity in the pipeline's types (`crate::leg`: `Inputs`, `Params` or `Outputs`);
+//! To add a variable (append it, so earlier value references stay):
+//! 1. the quantity in the pipeline's types (`myofmu::leg`: `Inputs`, `Params` or `Outputs`),
+//!    and where the pipeline reads or writes it;
 //! 2. a [`Role`] here, pushed in [`variables`] with its description, unit and range;
-//! 3. its dependencies in [`Role::depends_on`] (outputs);
-//! 4. its place in the bridge (`app.rs`: `real_slots!` for Real inputs and parameters,
-//!    `State::real`, `integer`/`set_integer` or `boolean` for the others);
-//! 5. regenerate `docs/variables.md` (`cargo run --release --bin myofmu -- describe`; a test
+//! 3. its dependencies in `Role::depends_on` (outputs);
+//! 4. its place in the bridge (`myofmu/src/fmu/app.rs`: `real_slots!` for Real inputs and
+//!    parameters, `State::real`, `integer`/`set_integer` or `boolean` for the others);
+//! 5. if it carries state across steps, the `Memory` it lives in (the FMU state follows, with
+//!    a bump of `STATE_VERSION` in `app.rs`);
+//! 6. a test that sets or reads it through the FMU;
+//! 7. regenerate `docs/variables.md` (`cargo run --release --bin myofmu -- describe`; a test
 //!    fails while it is stale). The GUID follows by itself.
 
 use std::fmt::Write as _;
 
-// The same source as `crate::fatigue::groups`, so names and defaults cannot drift apart
-// (build.rs cannot see the crate, hence a second copy of the module rather than a `use`).
-#[allow(dead_code, clippy::duplicate_mod)]
-#[path = "../fatigue/groups.rs"]
-mod groups;
+pub mod groups;
 
 pub const MODEL_IDENTIFIER: &str = "myofmu";
 /// Enters the GUID: bump when the meaning of the variables changes without their names changing.
 pub const INTERFACE_VERSION: &str = "myofmu-fmi2/2";
-/// The model data's leading pelvis coordinates (`model::PELVIS_DOF`, repeated here because this
-/// file cannot see the model module; the bridge asserts they agree).
+/// Number of pelvis coordinates that lead the model's coordinates (`myofmu::model` re-exports
+/// it): the pelvis joint's three rotations and three translations.
 pub const PELVIS_DOF: usize = 6;
 
 /// What build.rs and the bridge need to know of the model: names, ranges, kinds.
@@ -42,7 +44,7 @@ pub struct Spec {
     pub joints: Vec<String>,
 }
 
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
 pub struct CoordSpec {
     pub name: String,
     pub range: [f64; 2],
@@ -50,41 +52,27 @@ pub struct CoordSpec {
     pub rotational: bool,
 }
 
+/// The part of the `myofmu-leg/1` model data the interface reads (serde ignores the rest; the
+/// library's `Model` reads the whole file).
+#[derive(serde::Deserialize)]
+struct SpecData {
+    name: String,
+    side: String,
+    coordinates: Vec<CoordSpec>,
+    muscles: Vec<Named>,
+    joints: Vec<Named>,
+}
+
+#[derive(serde::Deserialize)]
+struct Named {
+    name: String,
+}
+
 impl Spec {
     /// Reads the few fields it needs from model data in the `myofmu-leg/1` JSON format.
     pub fn from_model_json(text: &str) -> Result<Spec, String> {
-        let v: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| format!("model data: {e}"))?;
-        let str_of = |v: &serde_json::Value, what: &str| -> Result<String, String> {
-            v.as_str()
-                .map(str::to_owned)
-                .ok_or_else(|| format!("model data: {what} is not a string"))
-        };
-        let num = |v: &serde_json::Value, what: &str| -> Result<f64, String> {
-            v.as_f64()
-                .ok_or_else(|| format!("model data: {what} is not a number"))
-        };
-        let model_name = str_of(&v["name"], "name")?;
-        let side = str_of(&v["side"], "side")?;
-        let coords = v["coordinates"]
-            .as_array()
-            .ok_or("model data: no coordinates array")?;
-        let mut coordinates = Vec::with_capacity(coords.len());
-        for c in coords {
-            let name = str_of(&c["name"], "coordinate name")?;
-            let range = [
-                num(&c["range"][0], &format!("{name}.range[0]"))?,
-                num(&c["range"][1], &format!("{name}.range[1]"))?,
-            ];
-            coordinates.push(CoordSpec {
-                default_value: num(&c["default_value"], &format!("{name}.default_value"))?,
-                rotational: c["rotational"]
-                    .as_bool()
-                    .ok_or_else(|| format!("model data: {name}.rotational is not a boolean"))?,
-                name,
-                range,
-            });
-        }
+        let data: SpecData = serde_json::from_str(text).map_err(|e| format!("model data: {e}"))?;
+        let coordinates = data.coordinates;
         // A translational leg coordinate would make moment arms dimensionless and tau a force;
         // gait2392 has none, so the interface does not provide for one.
         if let Some(c) = coordinates.iter().skip(PELVIS_DOF).find(|c| !c.rotational) {
@@ -99,25 +87,13 @@ impl Spec {
                 coordinates.len()
             ));
         }
-        let muscles = v["muscles"]
-            .as_array()
-            .ok_or("model data: no muscles array")?
-            .iter()
-            .map(|m| str_of(&m["name"], "muscle name"))
-            .collect::<Result<Vec<_>, _>>()?;
-        let joints = v["joints"]
-            .as_array()
-            .ok_or("model data: no joints array")?
-            .iter()
-            .skip(1)
-            .map(|j| str_of(&j["name"], "joint name"))
-            .collect::<Result<Vec<_>, _>>()?;
         Ok(Spec {
-            model_name,
-            side,
+            model_name: data.name,
+            side: data.side,
             coordinates,
-            muscles,
-            joints,
+            muscles: data.muscles.into_iter().map(|m| m.name).collect(),
+            // The pelvis joint carries no reaction output.
+            joints: data.joints.into_iter().skip(1).map(|j| j.name).collect(),
         })
     }
 
@@ -232,10 +208,19 @@ pub fn muscle_groups() -> impl Iterator<Item = &'static str> {
     groups::MuscleGroup::ALL.iter().map(|g| g.name())
 }
 
-/// Default point of the foot force and acceleration, calcn frame of a right leg (m): under
-/// the ball of the foot, the gait2392 mtp joint centre lowered by 2.3 cm (sole depth). The
-/// capacity module has the same constant (a test checks); z changes sign for a left leg.
+/// Default point of the foot force and acceleration, calcn frame of a right leg (m): under the
+/// ball of the foot, below the gait2392 mtp joint centre (0.1788, -0.002, 0.00108 in calcn_r)
+/// by 2.3 cm, about the depth of the sole under the metatarsal heads.
 pub const FOOT_POINT_R: [f64; 3] = [0.1788, -0.025, 0.00108];
+
+/// [`FOOT_POINT_R`] for a leg of this side (`"r"` or `"l"`): z changes sign for a left leg.
+pub fn default_foot_point(side: &str) -> [f64; 3] {
+    let mut p = FOOT_POINT_R;
+    if side == "l" {
+        p[2] = -p[2];
+    }
+    p
+}
 
 /// Which inputs an output depends on (for ModelStructure).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -636,10 +621,7 @@ fn capacity_variables(t: &mut Table, spec: &Spec) {
         1.0,
         CAPACITY_MODE_DESCRIPTION,
     );
-    let mut fp = FOOT_POINT_R;
-    if spec.side == "l" {
-        fp[2] = -fp[2];
-    }
+    let fp = default_foot_point(&spec.side);
     for (k, a) in axis.iter().enumerate() {
         real_param(t, &format!("task.foot_point.{a}"), Role::TaskFootPoint(k), fp[k], -1.0, 1.0, "m",
             &format!("Point of the foot force and acceleration (foot.max_force, foot.max_acceleration), calcn frame, {a} (m); default under the ball of the foot: gait2392's mtp joint centre lowered 2.3 cm"));
@@ -764,7 +746,7 @@ fn fatigue_variables(t: &mut Table, spec: &Spec) {
         v.variability = Variability::Discrete;
     }
     // Three-compartment rates per muscle, defaults from its group's joint (sources in
-    // src/fatigue/groups.rs); a muscle gait2392 does not have gets none (the FMU refuses it).
+    // interface/src/groups.rs); a muscle gait2392 does not have gets none (the FMU refuses it).
     for (m, name) in spec.muscles.iter().enumerate() {
         let Some(g) = groups::group_of(name) else {
             continue;

@@ -2,7 +2,8 @@
 # Set up everything myofmu needs besides Rust, on Debian: system packages, the Python venv .venv.
 # Safe to run again: it only installs what is missing.
 #
-#   scripts/setup.sh              apt packages + .venv (requirements.txt, and opensim if it installs)
+#   scripts/setup.sh              apt packages + .venv (requirements.txt, the package myofmu_tools
+#                                 editable, and opensim if it installs)
 #   MYOFMU_OPENSIM=0 scripts/setup.sh     skip the optional opensim==4.6 package
 #   PYTHON=/path/to/python3.11 scripts/setup.sh   choose the interpreter of the venv
 set -euo pipefail
@@ -50,6 +51,10 @@ VPY="$ROOT/.venv/bin/python"
 say "pip install -r requirements.txt"
 "$VPY" -m pip install --quiet --disable-pip-version-check --upgrade pip
 "$VPY" -m pip install --quiet --disable-pip-version-check -r requirements.txt
+# The project's own Python package (python/myofmu_tools, pyproject.toml), editable: the scripts
+# and tests import it from this checkout.
+say "pip install -e . (myofmu_tools)"
+"$VPY" -m pip install --quiet --disable-pip-version-check -e .
 if [ "${MYOFMU_OPENSIM:-1}" != "0" ]; then
     say "pip install -r requirements-opensim.txt (optional)"
     if ! "$VPY" -m pip install --quiet --disable-pip-version-check -r requirements-opensim.txt; then
@@ -58,7 +63,7 @@ if [ "${MYOFMU_OPENSIM:-1}" != "0" ]; then
 fi
 "$VPY" - <<'EOF'
 import importlib
-for m in ("numpy", "matplotlib", "pytest", "fmpy", "libcosimpy", "fmu_manipulation_toolbox", "pythonfmu", "opensim"):
+for m in ("numpy", "matplotlib", "pytest", "fmpy", "libcosimpy", "fmu_manipulation_toolbox", "pythonfmu", "myofmu_tools", "opensim"):
     try:
         mod = importlib.import_module(m)
         print(f"  {m:26s} {getattr(mod, '__version__', 'ok')}")

@@ -7,32 +7,41 @@ FMUs:
   ``subject_fmu``   the FMU of the subject01 model, built once per session with
                     ``MYOFMU_MODEL=data/subject01_r.json`` into ``CARGO_TARGET_DIR=target/subject01``
                     (so the default FMU is not clobbered), or $MYOFMU_SUBJECT_FMU.
-  ``pedal_fmu``     the PythonFMU spring pedal of tests/pedal_fmu, built into a temp folder.
+  ``pedal_fmu``     the PythonFMU spring pedal (myofmu_tools.pedal_slave), built into a temp folder.
 Both Rust FMUs are copied into the session's temp folder first, so a later build does not
 change an FMU under a running test.
 
 Reference data: ``../shared/reference/opensim`` beside the project (or $MYOFMU_SHARED/reference/
 opensim). Tests that need it skip with a message saying so when it is absent.
+
+The code under test is the package myofmu_tools of this checkout (python/myofmu_tools),
+installed editable into the venv by scripts/setup.sh (`pip install -e .`); the session does
+not start when the venv has it from another checkout.
 """
 from __future__ import annotations
 
 import os
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "scripts"))
-sys.path.insert(0, str(ROOT / "tests" / "pedal_fmu"))
+import myofmu_tools
+from myofmu_tools import clutch_motion as cm
+from myofmu_tools.build_pedal import build_pedal_fmu
+from myofmu_tools.paths import DEFAULT_FMU, REFERENCE
 
-SHARED = Path(os.environ.get("MYOFMU_SHARED", ROOT.parent / "shared"))
-REFERENCE = SHARED / "reference" / "opensim"
-DEFAULT_FMU = ROOT / "target" / "fmu" / "myofmu.fmu"
+ROOT = Path(__file__).resolve().parents[2]
 SUBJECT_MODEL = "data/subject01_r.json"
 SUBJECT_TARGET = ROOT / "target" / "subject01"
+
+
+def pytest_configure(config):
+    installed = Path(myofmu_tools.__file__).resolve().parent
+    if installed != ROOT / "python" / "myofmu_tools":
+        raise pytest.UsageError(f"myofmu_tools is installed from {installed}, not from this "
+                                f"checkout ({ROOT}): run `pip install -e {ROOT}` in the venv")
 
 
 def reference(*parts) -> Path:
@@ -91,24 +100,18 @@ def subject_fmu(tmp_path_factory, fmu_path) -> Path:
 
 @pytest.fixture(scope="session")
 def pedal_fmu(tmp_path_factory) -> Path:
-    from build_pedal import build_pedal_fmu
-
     return build_pedal_fmu(tmp_path_factory.mktemp("pedal"))
 
 
 @pytest.fixture(scope="session")
 def clutch_motion_full():
     """The default clutch-pedal motion at 1 kHz (every key of clutch_motion.generate)."""
-    import clutch_motion as cm
-
     return cm.generate(cm.ClutchSetup(), dt=0.001)
 
 
 @pytest.fixture(scope="session")
 def clutch_motion_table(clutch_motion_full):
     """The same motion as an FMU input table (time + the 48 inputs)."""
-    import clutch_motion as cm
-
     table = {"time": clutch_motion_full["time"]}
     table.update({n: clutch_motion_full[n] for n in cm.input_names()})
     return table

@@ -6,8 +6,8 @@ import sys
 
 import numpy as np
 
+from myofmu_tools.fmu_runner import LegFMU
 from conftest import ROOT
-from fmu_runner import LegFMU
 
 SCRIPT = ROOT / "scripts" / "capacity_fmu.py"
 

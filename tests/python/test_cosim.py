@@ -1,6 +1,6 @@
 """libcosimpy couples myofmu with a second FMU: a PythonFMU spring clutch pedal.
 
-The pedal (tests/pedal_fmu/ClutchPedal.py) drives every leg input (foot.force/point/torque and,
+The pedal (myofmu_tools.pedal_slave) drives every leg input (foot.force/point/torque and,
 since the foot stays on it, q/qd/qdd by inverse kinematics); the leg's hip, knee and ankle
 torques go back to the pedal, which integrates the joint work. 2 s: press 1 s, release 1 s.
 """
@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-import clutch_motion as cm
-from cosim_clutch import run_cosim
-from fmu_runner import run_table
+from myofmu_tools import clutch_motion as cm
+from myofmu_tools.cosim_clutch import run_cosim
+from myofmu_tools.fmu_runner import run_table
 
 DT = 0.002
 

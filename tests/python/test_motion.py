@@ -1,10 +1,10 @@
-"""The bundled clutch-pedal motion (scripts/clutch_motion.py): geometry, derivatives, load."""
+"""The bundled clutch-pedal motion (myofmu_tools.clutch_motion): geometry, derivatives, load."""
 import math
 
 import numpy as np
 import pytest
 
-import clutch_motion as cm
+from myofmu_tools import clutch_motion as cm
 from conftest import reference
 
 

@@ -10,13 +10,14 @@
 import numpy as np
 import pytest
 
-import clutch_motion as cm
+from myofmu_tools import clutch_motion as cm
+from myofmu_tools.fmu_runner import LegFMU, run_table, trial_inputs
+from myofmu_tools.opensim_tools import OsimLeg
+from myofmu_tools.tables import read_sto
 from conftest import reference
-from fmu_runner import LegFMU, read_sto, run_table, trial_inputs
 
 osim = pytest.importorskip("opensim", reason="opensim==4.6 (optional) is not installed")
 osim.Logger.removeFileSink()   # no opensim.log in the working directory
-from opensim_tools import OsimLeg  # noqa: E402
 
 TOL_LENGTH = 0.05e-3
 

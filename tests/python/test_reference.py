@@ -11,9 +11,10 @@ from collections import defaultdict
 import numpy as np
 import pytest
 
-import clutch_motion as cm
+from myofmu_tools import clutch_motion as cm
+from myofmu_tools.fmu_runner import LegFMU, run_table, trial_inputs
+from myofmu_tools.tables import read_sto
 from conftest import reference
-from fmu_runner import LegFMU, read_sto, run_table, trial_inputs
 
 TOL_LENGTH = 0.05e-3   # m
 RMS_MAX, ABS_MAX = 0.1, 0.5   # N m

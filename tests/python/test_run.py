@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-import clutch_motion as cm
-from fmu_runner import LegFMU, run_table
+from myofmu_tools import clutch_motion as cm
+from myofmu_tools.fmu_runner import LegFMU, run_table, write_csv
 
 JOINTS = ["hip_flexion_r", "knee_angle_r", "ankle_angle_r"]
 
@@ -111,7 +111,6 @@ def test_two_instances_are_independent(fmu_path, clutch_motion_table):
 def test_write_csv_round_trips_doubles_exactly(tmp_path):
     """The main job's files (inputs and outputs) read back bit for bit, so a replay of
     clutch_pedal_inputs.csv by another tool gives clutch_pedal.csv exactly."""
-    from fmu_runner import write_csv
     rng = np.random.default_rng(7)
     table = {"time": np.arange(200) * 1e-3 + 0.1, "a": rng.normal(size=200) * 1e3,
              "b": rng.uniform(-1, 1, size=200) * 1e-7}

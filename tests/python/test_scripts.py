@@ -6,9 +6,10 @@ import sys
 import numpy as np
 import pytest
 
-import clutch_motion as cm
+from myofmu_tools import clutch_motion as cm
+from myofmu_tools.fmu_runner import trial_inputs
+from myofmu_tools.tables import read_csv_table
 from conftest import ROOT, reference
-from fmu_runner import read_csv_table, trial_inputs
 
 
 def test_main_job_writes_csv_and_plot(fmu_path, tmp_path):

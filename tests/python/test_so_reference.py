@@ -17,8 +17,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from myofmu_tools.fmu_runner import LegFMU, trial_inputs
+from myofmu_tools.tables import read_sto
 from conftest import reference
-from fmu_runner import LegFMU, read_sto, trial_inputs
 
 ROOT = Path(__file__).resolve().parents[2]
 JOINTS = [("hip_r", "femur_r"), ("knee_r", "tibia_r"), ("ankle_r", "talus_r")]

@@ -219,6 +219,15 @@ pub fn opensim_moving_bounds(model: &str, n: usize, seed: u64, max_speed: f64) -
     };
     let csv = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
         .join(format!("opensim_bounds_{model}_{n}_{seed}_{max_speed}.csv"));
+    // The script imports the package myofmu_tools: from python/ of this checkout, first on
+    // PYTHONPATH, so an OpenSim Python without the package installed runs it too.
+    let mut pythonpath = vec![PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/python"
+    ))];
+    if let Some(p) = std::env::var_os("PYTHONPATH") {
+        pythonpath.extend(std::env::split_paths(&p));
+    }
     let st = std::process::Command::new(py)
         .arg(concat!(
             env!("CARGO_MANIFEST_DIR"),
@@ -227,6 +236,7 @@ pub fn opensim_moving_bounds(model: &str, n: usize, seed: u64, max_speed: f64) -
         .arg(&osim)
         .args([n.to_string(), seed.to_string(), max_speed.to_string()])
         .arg(&csv)
+        .env("PYTHONPATH", std::env::join_paths(pythonpath).unwrap())
         .status()
         .unwrap();
     assert!(st.success(), "scripts/opensim_bounds.py failed");

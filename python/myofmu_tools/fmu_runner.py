@@ -1,8 +1,8 @@
 """Drive the myofmu FMU from Python with fmpy's FMU2Slave: a small co-simulation master.
 
-Used by the main job (clutch_pedal.py), the benchmark (bench_fmpy.py) and the pytest tests.
+Used by the main job (clutch_pedal), the benchmark (bench_fmpy) and the pytest tests.
 
-    from fmu_runner import LegFMU, run_table
+    from myofmu_tools.fmu_runner import LegFMU, run_table
     with LegFMU("target/fmu/myofmu.fmu") as leg:
         out = leg.run(inputs)          # inputs: {"time": array, "q.knee_angle_r": array, ...}
 
@@ -13,14 +13,16 @@ muscle geometry of the inputs it holds), so the outputs read after that step bel
 from __future__ import annotations
 
 import shutil
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-ROOT = Path(__file__).resolve().parent.parent
-DEFAULT_FMU = ROOT / "target" / "fmu" / "myofmu.fmu"
+from myofmu_tools.clutch_motion import COORDS
+from myofmu_tools.paths import DEFAULT_FMU
+from myofmu_tools.tables import read_csv_table, read_sto
 
 
 class LegFMU:
@@ -130,12 +132,6 @@ def run_table(path, table: dict, derivatives: int = 0, outputs=None) -> dict:
         return leg.run(table, outputs)
 
 
-def read_csv_table(path) -> dict:
-    """A CSV with a header row into {column: array}."""
-    data = np.genfromtxt(path, delimiter=",", names=True, deletechars="", dtype=float)
-    return {n: np.asarray(data[n]) for n in data.dtype.names}
-
-
 def trial_inputs(csv_path, rebuild_empty_foot_load: bool = True) -> dict:
     """The OpenSim trial inputs (subject01_walk1_inputs.csv) renamed to the FMU's input names.
 
@@ -147,8 +143,6 @@ def trial_inputs(csv_path, rebuild_empty_foot_load: bool = True) -> dict:
     dynamics, against subject01_walk1_inverse_dynamics.sto to 5e-9 N m).
     """
     raw = read_csv_table(csv_path)
-    from clutch_motion import COORDS  # noqa: E402 (scripts/ is on sys.path)
-
     t = {"time": raw["time"]}
     for c in COORDS:
         t[f"q.{c}"] = raw[c]
@@ -196,8 +190,6 @@ def trial_foot_load(trial_dir, times) -> dict:
     column prefixes, all in ground) and the data file it names (subject01_walk1_grf.mot), and
     interpolates each column with a natural cubic spline as OpenSim's ExternalForce does.
     """
-    import xml.etree.ElementTree as ET
-
     trial_dir = Path(trial_dir)
     root = ET.parse(trial_dir / "foot_floor_loads.xml").getroot()
     ef = next(e for e in root.iter("ExternalForce") if e.findtext("applied_to_body") == "calcn_r")
@@ -214,16 +206,6 @@ def trial_foot_load(trial_dir, times) -> dict:
     return out
 
 
-def read_sto(path) -> dict:
-    """An OpenSim .sto/.mot file (header up to ``endheader``, then tab-separated columns)."""
-    with open(path) as f:
-        lines = f.read().splitlines()
-    i = next(k for k, l in enumerate(lines) if l.strip().lower() == "endheader")
-    header = lines[i + 1].split()
-    data = np.array([[float(x) for x in l.split()] for l in lines[i + 2:] if l.strip()])
-    return {h.strip(): data[:, j] for j, h in enumerate(header)}
-
-
 def write_csv(path, table: dict):
     """Writes columns with 17 significant digits, so that reading a file back gives the same
     doubles bit for bit (a replay of an inputs file by another tool is exact)."""
@@ -232,3 +214,4 @@ def write_csv(path, table: dict):
     names = list(table)
     data = np.column_stack([np.asarray(table[n], float) for n in names])
     np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+

@@ -4,14 +4,26 @@
 * ``OsimLeg.inverse_dynamics(table, rows)``: InverseDynamicsSolver with the foot load applied
   to calcn_r as a PrescribedForce (force, point and torque in ground), muscles not applying
   force: what OpenSim's InverseDynamicsTool does.
+* ``right_leg_muscles(model)``: the muscles of the right leg (gait2392: 43), as myofmu has them.
+
+opensim is imported where it is used, so this module imports without it.
 """
 from __future__ import annotations
 
 import numpy as np
 
-import clutch_motion as cm
+from myofmu_tools import clutch_motion as cm
 
+# Trunk muscles of gait2392 whose names end in _r too.
 TRUNK = ("ercspn", "intobl", "extobl")
+
+
+def right_leg_muscles(model) -> list:
+    """The right-leg muscles of an OpenSim model: names ending in ``_r``, trunk muscles left out."""
+    muscles = model.getMuscles()
+    return [muscles.get(i) for i in range(muscles.getSize())
+            if muscles.get(i).getName().endswith("_r")
+            and not muscles.get(i).getName().startswith(TRUNK)]
 
 
 class OsimLeg:
@@ -37,9 +49,7 @@ class OsimLeg:
         self.model = model
         self.state = model.initSystem()
         self.coords = model.getCoordinateSet()
-        self.muscles = [muscles.get(i) for i in range(muscles.getSize())
-                        if muscles.get(i).getName().endswith("_r")
-                        and not muscles.get(i).getName().startswith(TRUNK)]
+        self.muscles = right_leg_muscles(model)
         self.solver = osim.InverseDynamicsSolver(model)
         # index of each coordinate's speed in the state's U (the order of udot and of tau)
         self.uindex = {}

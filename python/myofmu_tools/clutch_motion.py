@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """The bundled default motion of myofmu: a seated driver pressing a clutch pedal.
 
 Everything here is made from geometry, nothing is recorded:
@@ -366,11 +365,22 @@ def input_names() -> list[str]:
     return names
 
 
-if __name__ == "__main__":
-    m = generate()
+def main(argv: list[str] | None = None) -> int:
+    """Print the default motion's start and end (``python -m myofmu_tools.clutch_motion``)."""
+    import argparse
+
+    ap = argparse.ArgumentParser(description="The bundled clutch-pedal motion: its start and end.")
+    ap.add_argument("--dt", type=float, default=0.001, help="sampling step, s")
+    args = ap.parse_args(argv)
+    m = generate(dt=args.dt)
     for c in IK_COORDS:
         v = np.degrees(m[f"q.{c}"])
         print(f"{c:15s} {v[0]:8.2f} deg -> {v[-1]:8.2f} deg")
     print("pelvis", {c: round(float(m[f'q.{c}'][0]), 4) for c in PELVIS})
     print("force at end", [round(float(m[f'foot.force.{a}'][-1]), 2) for a in "xyz"])
     print("point at start", [round(float(m[f'foot.point.{a}'][0]), 4) for a in "xyz"])
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,9 +1,10 @@
 """A spring clutch pedal with the driver's right foot on it, as a PythonFMU co-simulation slave.
 
 It is the partner FMU of myofmu in the libcosimpy test (tests/python/test_cosim.py) and in
-scripts/cosim_clutch.py. Built with ``pythonfmu build -f ClutchPedal.py clutch_motion.py``
-(see tests/pedal_fmu/build_pedal.py); the module clutch_motion (scripts/clutch_motion.py) is packed
-into the FMU's resources.
+myofmu_tools.cosim_clutch. myofmu_tools.build_pedal builds it with PythonFMU: this file
+becomes the FMU's slave module ClutchPedal.py, and myofmu_tools/__init__.py and
+clutch_motion.py are packed beside it into the FMU's resources, so the import below works
+inside the FMU as it does here.
 
 The pedal is pressed along a minimum-jerk travel profile (``travel`` in ``duration``), held for
 ``hold`` and released in ``release``. Its spring pushes back on the foot with
@@ -23,7 +24,7 @@ import math
 
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
 
-import clutch_motion as cm
+from myofmu_tools import clutch_motion as cm
 
 WORK_COORDS = ["hip_flexion_r", "knee_angle_r", "ankle_angle_r"]
 

@@ -1,0 +1,54 @@
+"""Build the spring-pedal FMU (ClutchPedal.fmu, the slave myofmu_tools.pedal_slave) with PythonFMU.
+
+    .venv/bin/python -m myofmu_tools.build_pedal [DEST_DIR]      (default: target/pedal_fmu)
+
+The FMU runs its Python code in the Python of the process that loads it (fmpy, libcosimpy),
+which must have numpy. Importable as ``build_pedal_fmu(dest) -> Path``.
+"""
+from __future__ import annotations
+
+import argparse
+import shutil
+import tempfile
+from pathlib import Path
+
+from myofmu_tools.paths import ROOT
+
+PACKAGE = Path(__file__).resolve().parent
+# What the slave module needs of the package, packed into the FMU's resources.
+PACKED = ("__init__.py", "clutch_motion.py")
+
+
+def build_pedal_fmu(dest) -> Path:
+    """Build ClutchPedal.fmu into the folder ``dest``; return its path.
+
+    PythonFMU imports the slave module by its file name from the file's folder (and puts that
+    folder on sys.path), so the slave is copied into a temporary folder as ClutchPedal.py, with
+    the package files it imports in myofmu_tools/ beside it.
+    """
+    from pythonfmu.builder import FmuBuilder
+
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="pedal-fmu-") as tmp:
+        src = Path(tmp) / "ClutchPedal.py"
+        shutil.copy(PACKAGE / "pedal_slave.py", src)
+        pkg = Path(tmp) / "myofmu_tools"
+        pkg.mkdir()
+        for name in PACKED:
+            shutil.copy(PACKAGE / name, pkg / name)
+        fmu = FmuBuilder.build_FMU(src, dest=dest, project_files=[pkg])
+    return Path(fmu)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("dest", nargs="?", default=str(ROOT / "target" / "pedal_fmu"),
+                    help="folder of the FMU (default %(default)s)")
+    a = ap.parse_args(argv)
+    print(build_pedal_fmu(a.dest))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,103 @@
+"""Co-simulate myofmu with a spring clutch pedal FMU in libcosim (libcosimpy, Open Simulation Platform).
+
+    .venv/bin/python scripts/cosim_clutch.py [--fmu target/fmu/myofmu.fmu] [--stop 2] [--dt 0.002]
+
+The pedal (myofmu_tools.pedal_slave, a PythonFMU built on the fly by myofmu_tools.build_pedal) is pressed 150 mm in 1 s
+and released in the next second. It outputs the spring force on the foot and, because the foot
+stays on it, the contact point and the leg coordinates (q, qd, qdd by inverse kinematics, pelvis
+on the seat). Connections:
+
+    pedal  q.* qd.* qdd.* foot.force.* foot.point.* foot.torque.*  ->  leg (myofmu) inputs
+    leg    tau.hip_flexion_r, tau.knee_angle_r, tau.ankle_angle_r  ->  pedal leg.tau.*
+           (the pedal integrates the joint work, work.joints, next to its spring work, work.pedal)
+
+libcosim's fixed-step master moves values over the connections after each step, so the leg sees
+the pedal's state one communication step late.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import tempfile
+
+from myofmu_tools import clutch_motion as cm
+from myofmu_tools.build_pedal import build_pedal_fmu
+from myofmu_tools.paths import DEFAULT_FMU
+
+WORK_COORDS = ["hip_flexion_r", "knee_angle_r", "ankle_angle_r"]
+LEG_RECORD = [f"tau.{c}" for c in cm.LEG] + ["muscle.vas_int_r.length", "muscle.soleus_r.length"]
+PEDAL_RECORD = ["pedal.travel", "pedal.force", "q.knee_angle_r", "work.joints", "work.pedal"]
+
+
+def run_cosim(leg_fmu, pedal_fmu, stop_time: float = 2.0, dt: float = 0.002,
+              leg_record=LEG_RECORD, pedal_record=PEDAL_RECORD) -> dict:
+    """Run leg + pedal for ``stop_time``; return recorded values per step (lists) and status."""
+    from libcosimpy.CosimEnums import CosimExecutionState
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    log_output_level(CosimLogLevel.WARNING)
+    ex = CosimExecution.from_step_size(step_size=int(round(dt * 1e9)))
+    leg = CosimLocalSlave(fmu_path=str(leg_fmu), instance_name="leg")
+    pedal = CosimLocalSlave(fmu_path=str(pedal_fmu), instance_name="pedal")
+    li = ex.add_local_slave(local_slave=leg)
+    pi = ex.add_local_slave(local_slave=pedal)
+    if li < 0 or pi < 0:
+        raise RuntimeError(f"libcosim could not load the FMUs (leg {li}, pedal {pi})")
+    lv = {v.name.decode(): v.reference for v in ex.slave_variables(li)}
+    pv = {v.name.decode(): v.reference for v in ex.slave_variables(pi)}
+    connections = [(pi, pv[n], li, lv[n]) for n in cm.input_names()]
+    connections += [(li, lv[f"tau.{c}"], pi, pv[f"leg.tau.{c}"]) for c in WORK_COORDS]
+    for c in connections:
+        if ex.connect_real_variables(*c) != 0:
+            raise RuntimeError(f"libcosim refused the connection {c}")
+    if "derivatives" in lv:
+        ex.integer_initial_value(li, lv["derivatives"], 0)
+    obs = CosimObserver.create_last_value()
+    ex.add_observer(observer=obs)
+
+    n = int(round(stop_time / dt))
+    rec = {"time": []}
+    rec.update({f"leg.{k}": [] for k in leg_record})
+    rec.update({f"pedal.{k}": [] for k in pedal_record})
+    lrefs = [lv[k] for k in leg_record]
+    prefs = [pv[k] for k in pedal_record]
+    for _ in range(n):
+        if not ex.step():
+            raise RuntimeError(f"libcosim step failed: {ex.status()}")
+        rec["time"].append(ex.status().current_time * 1e-9)
+        for k, v in zip(leg_record, obs.last_real_values(li, lrefs)):
+            rec[f"leg.{k}"].append(v)
+        for k, v in zip(pedal_record, obs.last_real_values(pi, prefs)):
+            rec[f"pedal.{k}"].append(v)
+    st = ex.status()
+    rec["status"] = st
+    rec["ok"] = st.error_code == 0 and st.state != CosimExecutionState.ERROR.value
+    rec["connections"] = len(connections)
+    del obs, ex, leg, pedal
+    return rec
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--fmu", default=str(DEFAULT_FMU))
+    ap.add_argument("--stop", type=float, default=2.0)
+    ap.add_argument("--dt", type=float, default=0.002)
+    a = ap.parse_args(argv)
+    with tempfile.TemporaryDirectory() as tmp:
+        pedal = build_pedal_fmu(tmp)
+        r = run_cosim(a.fmu, pedal, a.stop, a.dt)
+    print(f"libcosim: {len(r['time'])} steps to t = {r['time'][-1]:.3f} s, {r['connections']} "
+          f"connections, status {r['status']}")
+    for k in r:
+        if k.startswith(("leg.", "pedal.")):
+            v = r[k]
+            print(f"  {k:32s} min {min(v):10.4f}  max {max(v):10.4f}  end {v[-1]:10.4f}")
+    bad = [k for k in r if k.startswith(("leg.", "pedal.")) and not all(map(math.isfinite, r[k]))]
+    return 1 if bad or not r["ok"] else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

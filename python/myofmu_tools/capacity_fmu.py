@@ -15,7 +15,6 @@ DIR defaults to target/figures.
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 from pathlib import Path
 
@@ -23,6 +22,7 @@ from myofmu_tools.fmu_runner import LegFMU
 from myofmu_tools.paths import DEFAULT_FMU, ROOT
 from myofmu_tools.plot_capacity_polygon import plot as plot_polygons
 from myofmu_tools.plotting import pyplot
+from myofmu_tools.tables import write_csv
 
 LEG = ["hip_flexion_r", "hip_adduction_r", "hip_rotation_r", "knee_angle_r"]
 POSTURES = [
@@ -63,15 +63,6 @@ def polygon_rows(leg: LegFMU, posture: int, label: str, planes=PLANES, step_deg:
             rows.append(dict(posture=posture, label=label, plane=plane, angle_deg=a, axis_x=axis[0],
                              axis_y=axis[1], axis_z=axis[2], max_torque=m, u=m * u, v=m * v))
     return rows
-
-
-def write_csv(path: Path, rows):
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    return path
 
 
 def polygon(args) -> int:

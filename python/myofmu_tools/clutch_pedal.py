@@ -22,9 +22,10 @@ from pathlib import Path
 import numpy as np
 
 from myofmu_tools import clutch_motion as cm
-from myofmu_tools.fmu_runner import run_table, write_csv
+from myofmu_tools.fmu_runner import run_table
 from myofmu_tools.paths import DEFAULT_FMU, ROOT
 from myofmu_tools.plotting import pyplot
+from myofmu_tools.tables import write_csv
 
 JOINTS = ["hip_flexion_r", "knee_angle_r", "ankle_angle_r"]
 PLOT_MUSCLES = ["rect_fem_r", "vas_int_r", "bifemlh_r", "glut_max1_r", "iliacus_r",

@@ -12,13 +12,12 @@ the .sto to 5e-9 N m), and writes the same columns in the same order. Needs only
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import numpy as np
 
 from myofmu_tools.fmu_runner import trial_foot_load
 from myofmu_tools.paths import REFERENCE, ROOT
-from myofmu_tools.tables import read_csv_table
+from myofmu_tools.tables import read_csv_table, write_csv
 
 SRC = REFERENCE / "trial" / "subject01_walk1_inputs.csv"
 
@@ -28,17 +27,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("out", nargs="?", default=str(ROOT / "target" / "subject01_walk1_inputs.csv"),
                     help="the completed copy (default %(default)s)")
     a = ap.parse_args(argv)
-    out = Path(a.out)
-    with open(SRC) as f:
-        header = f.readline().strip().split(",")
-    raw = read_csv_table(SRC)
+    raw = read_csv_table(SRC)          # the columns in the file's order
     load = trial_foot_load(SRC.parent, raw["time"])
     for k in ("force", "point", "torque"):
         for x in "xyz":
             raw[f"foot_{k}_{x}"] = load[f"foot.{k}.{x}"]
-    out.parent.mkdir(parents=True, exist_ok=True)
-    data = np.column_stack([raw[h] for h in header])
-    np.savetxt(out, data, delimiter=",", header=",".join(header), comments="", fmt="%.17g")
+    out = write_csv(a.out, raw)
     print(f"wrote {out} ({len(raw['time'])} rows; max |foot_force_y| "
           f"{np.max(np.abs(raw['foot_force_y'])):.1f} N)")
     return 0

@@ -204,14 +204,3 @@ def trial_foot_load(trial_dir, times) -> dict:
         for a in "xyz":
             out[f"foot.{k}.{a}"] = natural_cubic_spline(grf["time"], grf[f"{prefix.strip()}{a}"], times)
     return out
-
-
-def write_csv(path, table: dict):
-    """Writes columns with 17 significant digits, so that reading a file back gives the same
-    doubles bit for bit (a replay of an inputs file by another tool is exact)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    names = list(table)
-    data = np.column_stack([np.asarray(table[n], float) for n in names])
-    np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
-

@@ -18,13 +18,13 @@ fiber length). Samples where OpenSim throws are left out and counted on stderr.
 """
 from __future__ import annotations
 
-import csv
 import sys
 
 import numpy as np
 
 from myofmu_tools.clutch_motion import LEG
 from myofmu_tools.opensim_tools import right_leg_muscles
+from myofmu_tools.tables import write_csv
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -73,21 +73,18 @@ def main(argv: list[str] | None = None) -> int:
         for j, mu in enumerate(right):
             rows.append({
                 "sample": k,
-                **{f"q_{c}": repr(q[c]) for c in LEG},
-                **{f"qd_{c}": repr(qd[c]) for c in LEG},
+                **{f"q_{c}": q[c] for c in LEG},
+                **{f"qd_{c}": qd[c] for c in LEG},
                 "muscle": mu.getName(),
-                "length": repr(mu.getLength(state)),
-                "speed": repr(mu.getLengtheningSpeed(state)),
-                "fmax": repr(res[1.0][j][0]),
-                "fmin": repr(res[0.01][j][0]),
-                "fiber_max": repr(res[1.0][j][1]),
-                "fiber_min": repr(res[0.01][j][1]),
-                "min_fiber": repr(mu.getMinimumFiberLength()),
+                "length": mu.getLength(state),
+                "speed": mu.getLengtheningSpeed(state),
+                "fmax": res[1.0][j][0],
+                "fmin": res[0.01][j][0],
+                "fiber_max": res[1.0][j][1],
+                "fiber_min": res[0.01][j][1],
+                "min_fiber": mu.getMinimumFiberLength(),
             })
-    with open(out, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(out, rows)
     print(f"{n - failed} of {n} samples written to {out} ({failed} without an OpenSim answer)",
           file=sys.stderr)
     return 0

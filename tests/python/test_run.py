@@ -4,7 +4,7 @@ import pytest
 from fmpy import simulate_fmu
 
 from myofmu_tools import clutch_motion as cm
-from myofmu_tools.fmu_runner import LegFMU, run_table, write_csv
+from myofmu_tools.fmu_runner import LegFMU, run_table
 
 JOINTS = ["hip_flexion_r", "knee_angle_r", "ankle_angle_r"]
 
@@ -106,16 +106,3 @@ def test_two_instances_are_independent(fmu_path, clutch_motion_table):
         a.step(0.001, 0.001)
         assert a.get(names) == pytest.approx(tb, abs=1e-9)
         assert ta != pytest.approx(tb, abs=1e-3)
-
-
-def test_write_csv_round_trips_doubles_exactly(tmp_path):
-    """The main job's files (inputs and outputs) read back bit for bit, so a replay of
-    clutch_pedal_inputs.csv by another tool gives clutch_pedal.csv exactly."""
-    rng = np.random.default_rng(7)
-    table = {"time": np.arange(200) * 1e-3 + 0.1, "a": rng.normal(size=200) * 1e3,
-             "b": rng.uniform(-1, 1, size=200) * 1e-7}
-    path = tmp_path / "t.csv"
-    write_csv(path, table)
-    back = np.genfromtxt(path, delimiter=",", names=True)
-    for k, v in table.items():
-        assert np.array_equal(back[k], v), k

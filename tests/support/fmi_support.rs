@@ -22,10 +22,13 @@ pub struct Message {
     pub category: String,
     /// As printf would print it (the FMU doubles `%`).
     pub text: String,
+    /// Order of arrival over all instances.
+    pub seq: usize,
 }
 
 static MESSAGES: Mutex<Vec<Message>> = Mutex::new(Vec::new());
 static NEXT_ENV: AtomicUsize = AtomicUsize::new(1);
+static SEQ: AtomicUsize = AtomicUsize::new(0);
 
 /// The importer's logger. fmi2CallbackLogger is variadic; this one takes no variadic
 /// arguments (the FMU passes none), which the x86-64 and AArch64 Linux calling conventions
@@ -43,7 +46,10 @@ unsafe extern "C" fn capture(
         !text.replace("%%", "").contains('%'),
         "unescaped % in a printf format: {text}"
     );
-    MESSAGES.lock().unwrap().push(Message {
+    let mut all = MESSAGES.lock().unwrap();
+    let seq = SEQ.fetch_add(1, Ordering::Relaxed);
+    all.push(Message {
+        seq,
         env: env as usize,
         instance: s(instance),
         status,
@@ -99,6 +105,23 @@ pub fn messages(env: usize) -> Vec<Message> {
         .filter(|m| m.env == env)
         .cloned()
         .collect()
+}
+
+/// The newest message logged with this componentEnvironment (searched from the end: cheap
+/// however many messages other instances logged before).
+pub fn last_message(env: usize) -> Option<Message> {
+    MESSAGES
+        .lock()
+        .unwrap()
+        .iter()
+        .rev()
+        .find(|m| m.env == env)
+        .cloned()
+}
+
+/// Forgets the messages of this componentEnvironment (long fuzz runs).
+pub fn forget_messages(env: usize) {
+    MESSAGES.lock().unwrap().retain(|m| m.env != env);
 }
 
 pub fn guid() -> CString {

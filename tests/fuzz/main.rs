@@ -1,0 +1,153 @@
+//! The project's own fuzzing: random and mutated inputs at every door an importer or a user
+//! can push data through, on stable Rust (no coverage guidance: seeded random generation and
+//! mutation of valid seeds, so a run is repeatable from its seed).
+//!
+//! - `calls`: random FMI call sequences through the exported C functions, each status checked
+//!   against the FMI 2.0 co-simulation state table transcribed here from the standard
+//!   (FMI 2.0.4, section 4.2.4), not from `src/fmi/state.rs`; every non-finite value after
+//!   fmi2OK/fmi2Warning is a finding.
+//! - `states`: `fmi2DeSerializeFMUstate` of arbitrary and corrupted bytes.
+//! - `osim`: the `.osim` importer on mutated gait2392 files (an error, never a panic).
+//! - `model_json`: the model data reader on mutated `data/gait2392_r.json`, and a step of
+//!   every model it accepts.
+//!
+//! `scripts/test.sh` runs the short default. A longer run: `MYOFMU_FUZZ_SCALE=100 cargo test
+//! --release --test fuzz -- --nocapture` (each target prints what it did and found; the seed
+//! is `MYOFMU_FUZZ_SEED`, default 1).
+#[path = "../support/mod.rs"]
+mod support;
+
+mod calls;
+mod model_json;
+mod osim;
+mod states;
+
+/// How many times the default budget each target runs.
+pub fn scale() -> usize {
+    std::env::var("MYOFMU_FUZZ_SCALE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1)
+}
+
+pub fn seed() -> u64 {
+    std::env::var("MYOFMU_FUZZ_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1)
+}
+
+/// SplitMix64: small, seedable, good enough to pick mutations.
+pub struct Rng(u64);
+
+impl Rng {
+    pub fn new(seed: u64) -> Rng {
+        Rng(seed ^ 0x9e37_79b9_7f4a_7c15)
+    }
+    pub fn u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    /// Uniform in 0..n (n > 0).
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.u64() % n as u64) as usize
+    }
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+    /// True with probability p.
+    pub fn chance(&mut self, p: f64) -> bool {
+        self.unit() < p
+    }
+    pub fn pick<'a, T>(&mut self, v: &'a [T]) -> &'a T {
+        &v[self.below(v.len())]
+    }
+    /// A value a hostile or careless caller might send: NaN, infinities, huge, tiny, zero.
+    pub fn nasty(&mut self) -> f64 {
+        *self.pick(&[
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1e300,
+            -1e300,
+            f64::MIN_POSITIVE,
+            -0.0,
+            0.0,
+            1e20,
+            -1e20,
+        ])
+    }
+}
+
+/// Runs `f`, turning a panic into a finding with its message.
+pub fn no_panic<T>(what: &str, f: impl FnOnce() -> T) -> Result<T, String> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).map_err(|e| {
+        let msg = e
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_default();
+        format!("{what}: panic: {msg}")
+    })
+}
+
+/// Fails the test with every finding listed (after printing the target's figures).
+pub fn report(target: &str, figures: &str, findings: &[String]) {
+    println!("fuzz {target}: {figures}; {} findings", findings.len());
+    for f in findings.iter().take(20) {
+        println!("  finding: {f}");
+    }
+    assert!(
+        findings.is_empty(),
+        "fuzz {target}: {} findings, first: {}",
+        findings.len(),
+        findings[0]
+    );
+}
+
+/// One evaluation of an accepted model at rest and at its default pose, compliant tendon and
+/// capacity on: an error or finite outputs, never a panic (checked by the caller) or NaN.
+pub fn evaluate_model(model: myofmu::model::Model) -> Result<(), String> {
+    use myofmu::leg::Leg;
+    let Ok(mut leg) = Leg::new(model) else {
+        return Ok(()); // refused by the pipeline with a message: fine
+    };
+    let mut inputs = leg.inputs();
+    for (q, c) in inputs.q.iter_mut().zip(&leg.model().coordinates) {
+        *q = c.default_value;
+    }
+    let mut params = leg.params();
+    params.so.tendon = myofmu::analysis::TendonMode::Compliant;
+    leg.configure(&params);
+    let mut memory = leg.memory();
+    let mut out = leg.outputs();
+    if leg
+        .evaluate(0.0, &inputs, &params, &mut memory, &mut out)
+        .is_ok()
+    {
+        non_finite(&serde_json::to_value(&out).unwrap(), "outputs")?;
+    }
+    Ok(())
+}
+
+/// serde_json writes a non-finite f64 as null: find one.
+fn non_finite(v: &serde_json::Value, at: &str) -> Result<(), String> {
+    match v {
+        serde_json::Value::Null => Err(format!("{at} is not finite after an OK evaluation")),
+        serde_json::Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .try_for_each(|(i, x)| non_finite(x, &format!("{at}[{i}]"))),
+        serde_json::Value::Object(o) => o
+            .iter()
+            .try_for_each(|(k, x)| non_finite(x, &format!("{at}.{k}"))),
+        _ => Ok(()),
+    }
+}

@@ -198,6 +198,8 @@ pub enum Role {
     Ph(usize),
     /// Per-muscle three-compartment rates: F, R (1/s) and the rest multiplier r.
     FatigueRate(usize),
+    /// How the FMU reports (section 10): the status of a result that is not all it should be.
+    WarningStatus,
     RecoveryRate(usize),
     RestMultiplier(usize),
 }
@@ -532,6 +534,15 @@ pub fn variables(spec: &Spec) -> Vec<Variable> {
     static_optimization_variables(&mut t, spec);
     capacity_variables(&mut t, spec);
     fatigue_variables(&mut t, spec);
+    int_param(
+        &mut t,
+        "warning_status",
+        Role::WarningStatus,
+        0.0,
+        0.0,
+        1.0,
+        WARNING_STATUS_DESCRIPTION,
+    );
     t.0
 }
 
@@ -695,6 +706,13 @@ its sign's sense, with that magnitude: the muscles take the activations of that 
 maximal-torque LP (tau_max or tau_min, capacity_mode rule) times the magnitude. The \
 three-compartment target load is the drive as a fraction of the fresh maximum: activation times \
 remaining capacity under 0, the effort under 1";
+
+pub const WARNING_STATUS_DESCRIPTION: &str = "What a call returns when its result is computed \
+but not all it should be (the muscles cannot produce the motion, a capacity LP has no solution, \
+the foot is singular, an input outside its range, a direction set to zero). 0: fmi2Warning, as \
+FMI 2.0 intends. 1: fmi2OK, for masters that take fmi2Warning from fmi2DoStep as a failed step \
+(FMI++ repeats it); the message is logged all the same (logStatusWarning) and the outputs \
+feasible and capacity.feasible say it.";
 
 /// Parameters, the exertion input and outputs of muscle fatigue.
 fn fatigue_variables(t: &mut Table, spec: &Spec) {

@@ -3,13 +3,15 @@
 //! A snapshot records the slave's state and the state-machine state it was taken in, so that
 //! restoring one after an error resumes where it was taken (the standard's recovery path).
 //! Serialized layout, little-endian: magic `FMI2SNAP`, u32 layout version, u32 machine state,
-//! u32 GUID length, GUID bytes, u64 payload length, payload (the slave's own format).
+//! u32 GUID length, GUID bytes, u64 payload length, payload (the slave's own format), and a
+//! CRC-32 of everything before it: every byte is covered, the machine state included (a
+//! flipped bit there would otherwise restore an instance into another state).
 
 use super::{MachineState, Slave};
 
 const MAGIC: u64 = 0x6d79_6f66_6d75_5332; // "myofmuS2": marks a live snapshot in memory
 const FILE_MAGIC: &[u8; 8] = b"FMI2SNAP";
-const LAYOUT_VERSION: u32 = 1;
+const LAYOUT_VERSION: u32 = 2;
 
 pub struct Snapshot<S: Slave> {
     magic: u64,
@@ -63,6 +65,8 @@ impl<S: Slave> Snapshot<S> {
         out.extend_from_slice(guid);
         out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
         out.extend_from_slice(&payload);
+        let crc = crc32fast::hash(&out);
+        out.extend_from_slice(&crc.to_le_bytes());
         out
     }
 
@@ -72,7 +76,13 @@ impl<S: Slave> Snapshot<S> {
         bytes: &[u8],
         into: &mut S::State,
     ) -> Result<MachineState, String> {
-        let mut r = bytes;
+        // The checks that name an honest mistake (not a state, another FMU or version) come
+        // first; then the checksum; then what the covered bytes say.
+        let (covered, crc) = match bytes.split_last_chunk::<4>() {
+            Some((c, crc)) if bytes.len() >= 12 => (c, u32::from_le_bytes(*crc)),
+            _ => return Err("serialized FMU state is truncated".into()),
+        };
+        let mut r = covered;
         let mut take = |n: usize| -> Result<&[u8], String> {
             if r.len() < n {
                 return Err("serialized FMU state is truncated".into());
@@ -91,9 +101,7 @@ impl<S: Slave> Snapshot<S> {
                 "serialized FMU state layout {version}, this FMU reads {LAYOUT_VERSION}"
             ));
         }
-        let machine = MachineState::from_index(u32_of(take(4)?))
-            .filter(|m| *m != MachineState::StartAndEnd)
-            .ok_or("serialized FMU state: bad machine state")?;
+        let machine = u32_of(take(4)?);
         let n = u32_of(take(4)?) as usize;
         let guid = take(n)?;
         if guid != S::guid().as_bytes() {
@@ -104,13 +112,19 @@ impl<S: Slave> Snapshot<S> {
             ));
         }
         let n = u64::from_le_bytes(take(8)?.try_into().expect("8 bytes"));
-        let payload = take(n as usize)?;
+        let payload = take(usize::try_from(n).unwrap_or(usize::MAX))?;
         if !r.is_empty() {
             return Err(format!(
                 "serialized FMU state has {} trailing bytes",
                 r.len()
             ));
         }
+        if crc32fast::hash(covered) != crc {
+            return Err("serialized FMU state is corrupted (checksum mismatch)".into());
+        }
+        let machine = MachineState::from_index(machine)
+            .filter(|m| *m != MachineState::StartAndEnd)
+            .ok_or("serialized FMU state: bad machine state")?;
         slave.deserialize_state(payload, into)?;
         Ok(machine)
     }

@@ -28,13 +28,16 @@ pub struct State {
     /// Time of the last evaluation (-inf before the first): fmi2DoStep re-evaluates when the
     /// time moved, since fatigue and criterion 6 change with time under constant inputs.
     pub eval_time: f64,
+    /// The `warning_status` parameter: report fmi2OK where the result merits fmi2Warning
+    /// (the message is logged all the same).
+    pub warnings_as_ok: bool,
 }
 
 /// The payload: magic, version, the serde encoding of [`State`] (bincode: fixed-width
-/// little-endian, f64 as IEEE bit patterns, so a round trip is bit for bit), then a CRC-32 of
-/// everything before it, so a corrupted copy is refused rather than restored.
+/// little-endian, f64 as IEEE bit patterns, so a round trip is bit for bit). The glue's
+/// envelope (`fmi::fmustate`) adds a CRC-32 over all of it; what decodes is validated here.
 const STATE_MAGIC: &[u8; 8] = b"MYOFMUST";
-const STATE_VERSION: u32 = 5;
+const STATE_VERSION: u32 = 6;
 
 /// The Real inputs and parameters, role by role, as places in a [`State`]: one list for both
 /// directions of the value dispatch.
@@ -70,6 +73,15 @@ macro_rules! real_slots {
 }
 
 impl State {
+    /// The status of a result that merits a warning (the message is logged in any case).
+    fn warning(&self) -> Status {
+        if self.warnings_as_ok {
+            Status::Ok
+        } else {
+            Status::Warning
+        }
+    }
+
     fn new(leg: &Leg, vars: &[Variable]) -> State {
         let mut s = State {
             time: 0.0,
@@ -79,6 +91,7 @@ impl State {
             memory: leg.memory(),
             dirty: true,
             eval_time: f64::NEG_INFINITY,
+            warnings_as_ok: false,
         };
         for v in vars {
             let Some(x) = v.start else { continue };
@@ -143,6 +156,7 @@ impl State {
             Role::CapacityMode => p.capacity.mode as i32,
             Role::FatigueModel => p.fatigue_model as i32,
             Role::Exertion => p.exertion as i32,
+            Role::WarningStatus => self.warnings_as_ok as i32,
             _ => return None,
         })
     }
@@ -157,6 +171,13 @@ impl State {
             Role::CapacityMode => p.capacity.mode = x.try_into()?,
             Role::FatigueModel => p.fatigue_model = x.try_into()?,
             Role::Exertion => p.exertion = x.try_into()?,
+            Role::WarningStatus => {
+                self.warnings_as_ok = match x {
+                    0 => false,
+                    1 => true,
+                    _ => return Err(format!("warning_status {x}: 0 or 1")),
+                }
+            }
             r => return Err(format!("{r:?} is not an Integer variable")),
         }
         Ok(())
@@ -260,7 +281,7 @@ impl LegApp {
             for msg in self.leg.describe(&report, st.time, &st.params, &st.outputs) {
                 log.warning(&format!("{}: {msg}", log.call()));
             }
-            status = Status::Warning;
+            status = st.warning();
         }
         let n_leg = st.outputs.tau.len();
         if let Some(v) = self.vars.iter().find(|v| {
@@ -471,7 +492,7 @@ impl Slave for LegApp {
                     "fmi2SetReal: {} = {x} is outside its range [{lo}, {hi}]; used as given (warned once per instance)",
                     v.name
                 ));
-                status = Status::Warning;
+                status = self.st.warning();
             }
             *self.st.real_mut(v.role).expect("input or parameter role") = x;
         }
@@ -491,7 +512,7 @@ impl Slave for LegApp {
                 log.warning(&format!(
                     "fmi2SetReal: {name} is now the zero vector: {outs} read 0 (not asked) until it is set to a direction"
                 ));
-                status = Status::Warning;
+                status = self.st.warning();
             }
         }
         status
@@ -596,21 +617,12 @@ impl Slave for LegApp {
     }
 
     fn serialize_state(&self, state: &State, out: &mut Vec<u8>) {
-        let start = out.len();
         out.extend_from_slice(STATE_MAGIC);
         out.extend_from_slice(&STATE_VERSION.to_le_bytes());
         bincode::serialize_into(&mut *out, state).expect("a State always encodes");
-        let crc = crc32fast::hash(&out[start..]);
-        out.extend_from_slice(&crc.to_le_bytes());
     }
 
     fn deserialize_state(&self, bytes: &[u8], into: &mut State) -> Result<(), String> {
-        let Some((bytes, crc)) = bytes.split_last_chunk::<4>() else {
-            return Err("FMU state payload is truncated".into());
-        };
-        if crc32fast::hash(bytes) != u32::from_le_bytes(*crc) {
-            return Err("FMU state payload is corrupted (checksum mismatch)".into());
-        }
         let Some(rest) = bytes.strip_prefix(STATE_MAGIC) else {
             return Err("FMU state payload: bad magic".into());
         };
@@ -804,7 +816,8 @@ mod tests {
         assert_eq!(b(&t.memory.so_lambda), b(&s.memory.so_lambda));
         assert_eq!(b(&t.inputs.q), b(&s.inputs.q));
         assert_eq!(format!("{:?}", t.params), format!("{:?}", s.params));
-        // Truncated, padded or bit-flipped payloads are refused and leave the target alone.
+        // Truncated or padded payloads are refused and leave the target alone (bit flips are
+        // the envelope's checksum's: tests/fmi/fmi_state.rs).
         let before = format!("{t:?}");
         assert!(a
             .deserialize_state(&bytes[..bytes.len() - 1], &mut t)
@@ -812,12 +825,6 @@ mod tests {
         let mut longer = bytes.clone();
         longer.push(0);
         assert!(a.deserialize_state(&longer, &mut t).is_err());
-        for bit in [100usize, 4000, 8 * bytes.len() / 2, 8 * bytes.len() - 40] {
-            let mut flipped = bytes.clone();
-            flipped[bit / 8] ^= 1 << (bit % 8);
-            let e = a.deserialize_state(&flipped, &mut t).unwrap_err();
-            assert!(e.contains("checksum"), "{e}");
-        }
         assert_eq!(format!("{t:?}"), before);
     }
 

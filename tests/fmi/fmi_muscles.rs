@@ -128,6 +128,47 @@ fn infeasible_steps_warn_once_per_transition_naming_the_coordinate() {
     assert!(msgs[0].text.contains("knee_angle_r"), "{}", msgs[0].text);
 }
 
+/// `warning_status` 1, for masters that take fmi2Warning from fmi2DoStep as a failed step:
+/// the same steps return fmi2OK, the same messages are logged, `feasible` tells the story;
+/// and so for fmi2SetReal's out-of-range warning.
+#[test]
+fn warning_status_1_reports_ok_and_logs_the_same() {
+    let run = |status: i32| {
+        let f = Fmu::with_defaults("warning_status");
+        assert_eq!(f.set_integer(&[vr("warning_status")], &[status]), OK);
+        f.init(0.0);
+        let knee = vr("qdd.knee_angle_r");
+        let mut statuses = Vec::new();
+        let mut feasible = Vec::new();
+        for (k, qdd) in [0.0, 5e4, 5e4, 0.0, 5e4].iter().enumerate() {
+            assert_eq!(f.set_real(&[knee], &[*qdd]), OK);
+            statuses.push(f.do_step(k as f64 * H, H));
+            let mut b = 0;
+            unsafe { fmi2GetBoolean(f.c, &vr("feasible"), 1, &mut b) };
+            feasible.push(b);
+        }
+        // Outside the knee's range (within its limits): the once-only warning.
+        statuses.push(f.set_real(&[vr("q.knee_angle_r")], &[0.5]));
+        let warned: Vec<String> = f
+            .messages()
+            .into_iter()
+            .filter(|m| m.status == WARNING && m.category == "logStatusWarning")
+            .map(|m| m.text)
+            .collect();
+        (statuses, feasible, warned)
+    };
+    let (standard, feasible0, warned0) = run(0);
+    let (lenient, feasible1, warned1) = run(1);
+    assert_eq!(standard, [OK, WARNING, OK, OK, WARNING, WARNING]);
+    assert_eq!(lenient, [OK; 6]);
+    assert_eq!(feasible0, [1, 0, 0, 1, 0]);
+    assert_eq!(feasible1, feasible0);
+    assert_eq!(warned1, warned0);
+    let count = |what: &str| warned0.iter().filter(|m| m.contains(what)).count();
+    assert_eq!(count("cannot produce"), 2, "{warned0:#?}");
+    assert_eq!(count("is outside its range"), 1, "{warned0:#?}");
+}
+
 #[test]
 fn state_round_trips_carry_the_previous_step() {
     for (criterion, tendon) in [(6, 0), (5, 1), (1, 0), (4, 0)] {

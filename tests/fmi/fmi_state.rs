@@ -122,6 +122,19 @@ fn corrupt_serialized_states_are_refused() {
             ERROR
         );
         buf[20] ^= 1;
+        // Any other bit: the machine state (bytes 12-15: Terminated instead of StepComplete
+        // would restore an instance into a state it was not in), the payload, the checksum.
+        for byte in [12, 13, size / 2, size - 10, size - 1] {
+            for bit in [0, 2, 7] {
+                buf[byte] ^= 1 << bit;
+                assert_eq!(
+                    fmi2DeSerializeFMUstate(f.c, buf.as_ptr(), size, &mut t),
+                    ERROR,
+                    "byte {byte} bit {bit}"
+                );
+                buf[byte] ^= 1 << bit;
+            }
+        }
         assert_eq!(fmi2DeSerializeFMUstate(f.c, buf.as_ptr(), size, &mut t), OK);
         assert_eq!(fmi2FreeFMUstate(f.c, &mut t), OK);
         assert_eq!(fmi2SetFMUstate(f.c, std::ptr::null_mut()), ERROR);
@@ -130,6 +143,7 @@ fn corrupt_serialized_states_are_refused() {
     assert!(m.iter().any(|m| m.text.contains("truncated")), "{m:?}");
     assert!(m.iter().any(|m| m.text.contains("magic")), "{m:?}");
     assert!(m.iter().any(|m| m.text.contains("GUID")), "{m:?}");
+    assert!(m.iter().any(|m| m.text.contains("checksum")), "{m:?}");
 }
 
 #[test]

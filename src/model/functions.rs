@@ -40,6 +40,35 @@ pub struct Eval {
 }
 
 impl Function {
+    /// Finite coefficients within 10^4 (what a joint or path function of a human leg uses, by
+    /// far: gait2392's are below 10), and a spline as [`Spline::new`] requires (a hand-edited
+    /// data file or a foreign importer may give anything).
+    pub fn validate(&self) -> Result<(), String> {
+        let finite = |v: &[f64]| {
+            v.iter()
+                .all(|x| x.is_finite() && x.abs() <= 1e4)
+                .then_some(())
+                .ok_or_else(|| "a function coefficient is not finite or beyond 10^4".to_string())
+        };
+        match self {
+            Function::Constant { value } => finite(&[*value]),
+            Function::Linear { slope, intercept } => finite(&[*slope, *intercept]),
+            Function::SimmSpline(s) => {
+                finite(&s.x)?;
+                finite(&s.y)?;
+                Spline::new(s.x.clone(), s.y.clone()).map(|_| ())
+            }
+            Function::Multiplier { scale, function } => {
+                finite(&[*scale])?;
+                function.validate()
+            }
+            Function::Polynomial { coefficients } if coefficients.is_empty() => {
+                Err("a polynomial without coefficients".into())
+            }
+            Function::Polynomial { coefficients } => finite(coefficients),
+        }
+    }
+
     pub fn eval(&self, x: f64) -> Eval {
         match self {
             Function::Constant { value } => Eval {

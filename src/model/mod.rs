@@ -239,6 +239,83 @@ impl Model {
                 }
             }
         }
+        // Finite, and within what any human leg could have (positions within 100 m, masses
+        // and inertias below 10^4): beyond, squares of lengths overflow long before a
+        // muscle's equilibrium is solved.
+        let finite = |what: &str, v: &[f64]| {
+            v.iter()
+                .all(|x| x.is_finite() && x.abs() <= 1e4)
+                .then_some(())
+                .ok_or_else(|| format!("{what}: a value is not finite or beyond 10^4"))
+        };
+        let position = |what: &str, v: &[f64]| {
+            finite(what, v)?;
+            v.iter()
+                .all(|x| x.abs() <= 100.0)
+                .then_some(())
+                .ok_or_else(|| format!("{what}: a position beyond 100 m"))
+        };
+        finite("gravity", &self.gravity)?;
+        for b in &self.bodies {
+            finite(
+                &format!("body {}", b.name),
+                &[&[b.mass][..], &b.inertia].concat(),
+            )?;
+            position(&format!("body {} mass_center", b.name), &b.mass_center)?;
+            if b.mass < 0.0 {
+                return Err(format!("body {}: negative mass {}", b.name, b.mass));
+            }
+        }
+        for j in &self.joints {
+            let o = [
+                j.parent_offset.translation,
+                j.parent_offset.orientation,
+                j.child_offset.translation,
+                j.child_offset.orientation,
+            ]
+            .concat();
+            position(&format!("joint {}", j.name), &o)?;
+            for a in &j.axes {
+                finite(&format!("joint {} axis", j.name), &a.axis)?;
+                a.function
+                    .validate()
+                    .map_err(|e| format!("joint {}: {e}", j.name))?;
+            }
+        }
+        for c in &self.coordinates {
+            finite(
+                &format!("coordinate {}", c.name),
+                &[c.range[0], c.range[1], c.default_value],
+            )?;
+            if c.range[0] > c.range[1] {
+                return Err(format!(
+                    "coordinate {}: range [{}, {}] is empty",
+                    c.name, c.range[0], c.range[1]
+                ));
+            }
+        }
+        for m in &self.muscles {
+            m.params
+                .validate()
+                .map_err(|e| format!("muscle {}: {e}", m.name))?;
+            for p in &m.path {
+                let at = format!("muscle {} path point", m.name);
+                match p {
+                    PathPoint::Fixed { location, .. } => position(&at, location)?,
+                    PathPoint::Conditional {
+                        location, range, ..
+                    } => {
+                        position(&at, location)?;
+                        finite(&at, range)?
+                    }
+                    PathPoint::Moving { location, .. } => {
+                        for (_, f) in location {
+                            f.validate().map_err(|e| format!("{at}: {e}"))?;
+                        }
+                    }
+                }
+            }
+        }
         for m in &self.muscles {
             if m.path.len() < 2 {
                 return Err(format!("muscle {}: fewer than two path points", m.name));

@@ -291,8 +291,11 @@ fn numbers(n: Node, what: &str) -> Result<Vec<f64>, String> {
     text(n)
         .split_whitespace()
         .map(|t| {
+            // Rust reads "nan" and "inf" as numbers; no model quantity may be either.
             t.parse::<f64>()
-                .map_err(|_| format!("{what}: {t:?} is not a number"))
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| format!("{what}: {t:?} is not a finite number"))
         })
         .collect()
 }

@@ -30,17 +30,21 @@ fn pick_path(rng: &mut Rng, root: &Value) -> Vec<String> {
     }
 }
 
-fn pick_node<'a>(rng: &mut Rng, root: &'a mut Value) -> &'a mut Value {
+fn pick_node<'a>(rng: &mut Rng, root: &'a mut Value) -> (&'a mut Value, String) {
     let path = pick_path(rng, root);
     let pointer: String = path
         .iter()
         .map(|k| format!("/{}", k.replace('~', "~0").replace('/', "~1")))
         .collect();
-    root.pointer_mut(&pointer).expect("a path just walked")
+    (
+        root.pointer_mut(&pointer).expect("a path just walked"),
+        pointer,
+    )
 }
 
-fn mutate(rng: &mut Rng, v: &mut Value) {
-    let node = pick_node(rng, v);
+/// Mutates one node; returns its JSON pointer and the new value (for the report).
+fn mutate(rng: &mut Rng, v: &mut Value) -> String {
+    let (node, at) = pick_node(rng, v);
     let numbers = [-1.0, 0.0, 1e300, -1e300, 1e-300, 12345.0, 0.5];
     match rng.below(7) {
         0 => *node = Value::Null,
@@ -72,6 +76,8 @@ fn mutate(rng: &mut Rng, v: &mut Value) {
             }
         }
     }
+    let shown = node.to_string();
+    format!("{at} = {}", &shown[..shown.len().min(60)])
 }
 
 #[test]
@@ -85,12 +91,12 @@ fn mutated_model_data_gives_errors_not_panics() {
     let t0 = std::time::Instant::now();
     for i in 0..n {
         let mut v = good.clone();
-        for _ in 0..1 + rng.below(3) {
-            mutate(&mut rng, &mut v);
-        }
+        let what: Vec<String> = (0..1 + rng.below(3))
+            .map(|_| mutate(&mut rng, &mut v))
+            .collect();
         let m = v.to_string();
         match no_panic("read", || Model::from_json(&m)) {
-            Err(e) => findings.push(format!("mutation {i}: {e}")),
+            Err(e) => findings.push(format!("mutation {i} ({}): {e}", what.join("; "))),
             Ok(Err(msg)) => {
                 refused += 1;
                 if msg.trim().is_empty() {
@@ -101,7 +107,9 @@ fn mutated_model_data_gives_errors_not_panics() {
                 accepted += 1;
                 match no_panic("evaluate", || evaluate_model(model)) {
                     Ok(Ok(())) => {}
-                    Ok(Err(e)) | Err(e) => findings.push(format!("mutation {i}: {e}")),
+                    Ok(Err(e)) | Err(e) => {
+                        findings.push(format!("mutation {i} ({}): {e}", what.join("; ")))
+                    }
                 }
             }
         }

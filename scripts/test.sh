@@ -26,6 +26,18 @@ else
     printf '\n== no Rust check skipped\n'
 fi
 
+# The fuzz targets ran above with their fixed seed; once more with the day's seed, so that
+# every day's CI explores other inputs (a finding prints the seed to repeat it with).
+SEED=${MYOFMU_FUZZ_SEED:-$(date -u +%Y%m%d)}
+printf '\n== fuzz (tests/fuzz), seed %s\n' "$SEED"
+MYOFMU_FUZZ_SEED=$SEED cargo test --release --test fuzz -- --nocapture > target/tmp/fuzz.log 2>&1
+rc=$?
+grep -E '^fuzz |finding' target/tmp/fuzz.log
+if [ $rc -ne 0 ]; then
+    echo "error: fuzzing with MYOFMU_FUZZ_SEED=$SEED found something (target/tmp/fuzz.log)" >&2
+    exit 1
+fi
+
 printf '\n== cargo build --release (the FMU for the Python tests)\n'
 cargo build --release || { echo "error: cargo build failed" >&2; exit 1; }
 

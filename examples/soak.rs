@@ -1,0 +1,307 @@
+//! Soak: many communication steps of one instance through the FMI 2.0 C entry points, with
+//! the resident set size, the heap and the step time watched.
+//!
+//!     cargo run --release --example soak [steps] [name=value ...] [log]
+//!
+//! `name=value` sets an Integer or Real parameter (`fatigue_model=2`, `tendon=1`,
+//! `derivatives=1`, ...); `warnings` gives the FMU a logger (printing the first five
+//! messages, counting the others); `log` also switches every category on, `logCalls`
+//! included: three messages formatted per step.
+//!
+//! Defaults: 10^7 steps of 1 ms, the subject01 walking trial's inputs forth and back (1500
+//! rows a pass; every tenth pass held still at one row), `fatigue_model` 1, the other parameters at
+//! their start values (criterion 5, rigid tendon, the capacity LPs on). Prints, at 0, 10^3, 10^4, ... steps: the RSS (VmRSS), the
+//! heap in use and the allocations made since the first step (a counting global allocator);
+//! then the median, p99, p99.9 and max of fmi2SetReal + fmi2DoStep + fmi2GetReal per step.
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::ffi::CString;
+use std::sync::atomic::{AtomicIsize, AtomicUsize, Ordering::Relaxed};
+use std::time::Instant;
+
+use fmi_sys::fmi2::*;
+use myofmu::fmi::exports::*;
+use myofmu::fmu::interface::{variables, Causality, Role, Spec, Type};
+
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+static LIVE: AtomicIsize = AtomicIsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Relaxed);
+        LIVE.fetch_add(l.size() as isize, Relaxed);
+        System.alloc(l)
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        LIVE.fetch_sub(l.size() as isize, Relaxed);
+        System.dealloc(p, l)
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Relaxed);
+        LIVE.fetch_add(n as isize - l.size() as isize, Relaxed);
+        System.realloc(p, l, n)
+    }
+}
+
+#[global_allocator]
+static A: Counting = Counting;
+
+/// A logger that drops the message (fmi2CallbackLogger is variadic; the FMU passes no variadic
+/// arguments, so a non-variadic callee is compatible on x86-64 and AArch64 Linux).
+unsafe extern "C" fn drop_message(
+    _env: fmi2ComponentEnvironment,
+    _instance: fmi2String,
+    _status: fmi2Status,
+    _category: fmi2String,
+    message: fmi2String,
+) {
+    // The first few, so that a soak shows what it was warned about.
+    if MESSAGES.fetch_add(1, Relaxed) < 5 && !message.is_null() {
+        eprintln!(
+            "  message: {}",
+            std::ffi::CStr::from_ptr(message).to_string_lossy()
+        );
+    }
+}
+static MESSAGES: AtomicUsize = AtomicUsize::new(0);
+
+fn logger() -> fmi2CallbackLogger {
+    type Plain = unsafe extern "C" fn(
+        fmi2ComponentEnvironment,
+        fmi2String,
+        fmi2Status,
+        fmi2String,
+        fmi2String,
+    );
+    // SAFETY: see drop_message.
+    Some(unsafe {
+        std::mem::transmute::<
+            Plain,
+            unsafe extern "C" fn(
+                fmi2ComponentEnvironment,
+                fmi2String,
+                fmi2Status,
+                fmi2String,
+                fmi2String,
+                ...
+            ),
+        >(drop_message)
+    })
+}
+
+fn rss_kib() -> u64 {
+    let s = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    s.lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.split_whitespace().next()?.parse().ok())
+        .unwrap_or(0)
+}
+
+/// Step times in 100 ns bins up to 50 ms (and the max beyond), allocated and touched before
+/// the first step, so that filling it neither allocates nor grows the RSS.
+struct Histogram {
+    bins: Vec<u32>,
+    n: u64,
+    max_ns: u64,
+}
+
+impl Histogram {
+    const BIN_NS: u64 = 100;
+    fn new() -> Histogram {
+        let mut bins = vec![1; 500_000];
+        bins.fill(0);
+        Histogram {
+            bins,
+            n: 0,
+            max_ns: 0,
+        }
+    }
+    fn add(&mut self, ns: u64) {
+        let i = ((ns / Self::BIN_NS) as usize).min(self.bins.len() - 1);
+        self.bins[i] += 1;
+        self.n += 1;
+        self.max_ns = self.max_ns.max(ns);
+    }
+    fn quantile_us(&self, p: f64) -> f64 {
+        let target = (p * self.n as f64).ceil() as u64;
+        let mut acc = 0;
+        for (i, c) in self.bins.iter().enumerate() {
+            acc += *c as u64;
+            if acc >= target.max(1) {
+                return (i as u64 * Self::BIN_NS) as f64 / 1e3;
+            }
+        }
+        self.max_ns as f64 / 1e3
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let steps = args
+        .get(1)
+        .map_or(1e7, |s| s.parse::<f64>().expect("steps")) as u64;
+    let log = args.iter().any(|a| a == "log");
+    let warnings = log || args.iter().any(|a| a == "warnings");
+    let mut config: Vec<(String, f64)> = vec![("fatigue_model".into(), 1.0)];
+    for a in args.iter().skip(2).filter(|a| a.contains('=')) {
+        let (n, v) = a.split_once('=').unwrap();
+        config.retain(|(m, _)| m != n);
+        config.push((n.to_string(), v.parse().expect("a number after =")));
+    }
+    let csv = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/reference/opensim/trial/subject01_walk1_inputs.csv"
+    );
+    let Ok(text) = std::fs::read_to_string(csv) else {
+        eprintln!("SKIPPED: {csv} is absent (../shared beside the repository)");
+        return;
+    };
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = lines
+        .filter(|l| !l.is_empty())
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let spec = Spec::from_model_json(myofmu::fmu::EMBEDDED_MODEL).unwrap();
+    let vars = variables(&spec);
+    let mut inputs: Vec<(u32, usize)> = Vec::new();
+    for v in &vars {
+        let col = match v.role {
+            Role::Q(i) => spec.coordinates[i].name.clone(),
+            Role::Qd(i) => format!("{}_u", spec.coordinates[i].name),
+            Role::Qdd(i) => format!("{}_udot", spec.coordinates[i].name),
+            Role::FootForce(k) => format!("foot_force_{}", ["x", "y", "z"][k]),
+            Role::FootPoint(k) => format!("foot_point_{}", ["x", "y", "z"][k]),
+            Role::FootTorque(k) => format!("foot_torque_{}", ["x", "y", "z"][k]),
+            _ => continue,
+        };
+        inputs.push((v.vr, head.iter().position(|h| *h == col).unwrap()));
+    }
+    let (in_vr, in_col): (Vec<u32>, Vec<usize>) = inputs.into_iter().unzip();
+    let out_vr: Vec<u32> = vars
+        .iter()
+        .filter(|v| v.causality == Causality::Output && v.ty == Type::Real)
+        .map(|v| v.vr)
+        .collect();
+    let guid = CString::new(myofmu::fmu::GUID).unwrap();
+    let name = CString::new("soak").unwrap();
+    let cb = fmi2CallbackFunctions {
+        logger: if warnings { logger() } else { None },
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    };
+    let (mut walking, mut still) = (Histogram::new(), Histogram::new());
+    let mut values = vec![0.0; in_vr.len()];
+    let mut out = vec![0.0; out_vr.len()];
+    let h = 1e-3;
+    let (mut warned, mut non_finite) = (0u64, 0u64);
+    let start = Instant::now();
+    unsafe {
+        let c = fmi2Instantiate(
+            name.as_ptr(),
+            fmi2Type_fmi2CoSimulation,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            log as fmi2Boolean,
+        );
+        assert!(!c.is_null());
+        for (n, x) in &config {
+            let v = vars
+                .iter()
+                .find(|v| v.name == *n)
+                .expect("a parameter of this name");
+            let s = match v.ty {
+                Type::Integer => fmi2SetInteger(c, &v.vr, 1, &(*x as i32)),
+                Type::Real => fmi2SetReal(c, &v.vr, 1, x),
+                Type::Boolean => fmi2SetBoolean(c, &v.vr, 1, &(*x as i32)),
+            };
+            assert_eq!(s, fmi2Status_fmi2OK, "{n}");
+        }
+        fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0);
+        fmi2EnterInitializationMode(c);
+        fmi2ExitInitializationMode(c);
+        let set: Vec<String> = config.iter().map(|(n, x)| format!("{n}={x}")).collect();
+        println!(
+            "soak: {steps} steps of {h} s, {}{}, {} inputs, {} outputs",
+            set.join(" "),
+            if log { ", logging every call" } else { "" },
+            in_vr.len(),
+            out_vr.len()
+        );
+        println!(
+            "  {:>10}  {:>9}  {:>10}  {:>12}",
+            "steps", "RSS KiB", "heap KiB", "allocations"
+        );
+        // Allocations of the FMU only: the report's own (reading /proc, printing) are counted
+        // apart and taken off.
+        let (mut fmu_allocs, mut mark, mut next_report) = (0, ALLOCS.load(Relaxed), 0u64);
+        let report = |k: u64, fmu_allocs: &mut usize, mark: &mut usize| {
+            *fmu_allocs += ALLOCS.load(Relaxed) - *mark;
+            let (rss, live) = (rss_kib(), LIVE.load(Relaxed) as f64 / 1024.0);
+            println!("  {k:>10}  {rss:>9}  {live:>10.1}  {fmu_allocs:>12}");
+            *mark = ALLOCS.load(Relaxed);
+        };
+        for k in 0..steps {
+            if k == next_report {
+                report(k, &mut fmu_allocs, &mut mark);
+                next_report = if k == 0 { 1000 } else { k * 10 };
+            }
+            let pass = k / rows.len() as u64;
+            // Every tenth pass holds one row (standing still); the others walk.
+            let is_still = pass % 10 == 9;
+            // Forth and back through the trial, so that q has no jump (which would make the
+            // estimated derivatives of `derivatives=1` explode at the wrap).
+            let i = (k % rows.len() as u64) as usize;
+            let row = if is_still {
+                &rows[700]
+            } else if pass.is_multiple_of(2) {
+                &rows[i]
+            } else {
+                &rows[rows.len() - 1 - i]
+            };
+            for (v, &col) in values.iter_mut().zip(&in_col) {
+                *v = row[col];
+            }
+            let t = k as f64 * h;
+            let a = Instant::now();
+            let s1 = fmi2SetReal(c, in_vr.as_ptr(), in_vr.len(), values.as_ptr());
+            let s2 = fmi2DoStep(c, t, h, 1);
+            let s3 = fmi2GetReal(c, out_vr.as_ptr(), out_vr.len(), out.as_mut_ptr());
+            let ns = a.elapsed().as_nanos() as u64;
+            if is_still {
+                still.add(ns);
+            } else {
+                walking.add(ns);
+            }
+            assert!(
+                s1 <= fmi2Status_fmi2Warning
+                    && s2 <= fmi2Status_fmi2Warning
+                    && s3 == fmi2Status_fmi2OK,
+                "step {k}: {s1} {s2} {s3}"
+            );
+            warned += (s1 | s2 != 0) as u64;
+            non_finite += out.iter().any(|x| !x.is_finite()) as u64;
+        }
+        report(steps, &mut fmu_allocs, &mut mark);
+        fmi2FreeInstance(c);
+    }
+    for (what, hist) in [("walking", &walking), ("held still", &still)] {
+        println!(
+            "  step {what:<10} (SetReal + DoStep + GetReal, {} steps): median {:.1} us, p99 {:.1}, p99.9 {:.1}, max {:.1}",
+            hist.n,
+            hist.quantile_us(0.5),
+            hist.quantile_us(0.99),
+            hist.quantile_us(0.999),
+            hist.max_ns as f64 / 1e3,
+        );
+    }
+    println!(
+        "  {warned} steps with fmi2Warning, {non_finite} with a non-finite output, {} messages logged; {:.0} s in all",
+        MESSAGES.load(Relaxed),
+        start.elapsed().as_secs_f64()
+    );
+}

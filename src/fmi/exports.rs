@@ -28,7 +28,7 @@ unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str, inst: &Instance<S>) ->
         Some(&[])
     } else if p.is_null() {
         inst.log
-            .error(&format!("{what} is NULL but its length is {n}"));
+            .error(format_args!("{what} is NULL but its length is {n}"));
         None
     } else {
         // SAFETY: the importer passes n valid elements (FMI 2.0).
@@ -46,7 +46,7 @@ unsafe fn slice_mut<'a, T>(
         Some(&mut [])
     } else if p.is_null() {
         inst.log
-            .error(&format!("{what} is NULL but its length is {n}"));
+            .error(format_args!("{what} is NULL but its length is {n}"));
         None
     } else {
         // SAFETY: as for slice().
@@ -90,7 +90,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
             match inst.log.set_debug_logging(loggingOn != 0, &names) {
                 Ok(()) => Status::Ok,
                 Err(e) => {
-                    inst.log.error(&format!("fmi2SetDebugLogging: {e}"));
+                    inst.log.error(format_args!("fmi2SetDebugLogging: {e}"));
                     Status::Refused
                 }
             }
@@ -464,7 +464,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
             };
             let bytes = snap.serialize(&inst.slave);
             if bytes.len() != size {
-                inst.log.error(&format!(
+                inst.log.error(format_args!(
                     "fmi2SerializeFMUstate: size is {size}, fmi2SerializedFMUstateSize gives {}",
                     bytes.len()
                 ));
@@ -502,7 +502,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
                 return Status::Refused;
             };
             let fail = |e: String| {
-                inst.log.error(&format!("fmi2DeSerializeFMUstate: {e}"));
+                inst.log.error(format_args!("fmi2DeSerializeFMUstate: {e}"));
                 Status::Refused
             };
             if out.is_null() {
@@ -592,7 +592,7 @@ pub unsafe extern "C" fn fmi2DoStep(
         call::<S>(c, Func::DoStep, |inst| {
             let (t, h) = (currentCommunicationPoint, communicationStepSize);
             let s = if !(h > 0.0 && h.is_finite() && t.is_finite()) {
-                inst.log.error(&format!(
+                inst.log.error(format_args!(
                     "fmi2DoStep: need a finite currentCommunicationPoint and communicationStepSize > 0, got {t} and {h}"
                 ));
                 Status::Refused
@@ -618,7 +618,7 @@ pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
 
 /// The status kinds that only make sense after fmi2Pending or fmi2Discard, never returned here.
 fn no_such_status(inst: &Instance<S>, func: &str, s: fmi2StatusKind) -> Status {
-    inst.log.error(&format!(
+    inst.log.error(format_args!(
         "{func}: status kind {s} is not available: fmi2DoStep never returns fmi2Pending or fmi2Discard"
     ));
     Status::Discard

@@ -63,7 +63,7 @@ pub unsafe fn call<S: Slave>(
         return fmi2Status_fmi2Error;
     }
     if !func.is_allowed_in(inst.state) {
-        inst.log.error(&format!(
+        inst.log.error(format_args!(
             "{}: illegal call sequence: the instance is in state {:?}; allowed in: {}",
             func.name(),
             inst.state,
@@ -89,7 +89,7 @@ pub unsafe fn call<S: Slave>(
         Err(p) => {
             // The slave may be half-updated: only Reset, SetFMUstate or FreeInstance from here.
             inst.state = MachineState::Error;
-            inst.log.error(&format!(
+            inst.log.error(format_args!(
                 "{}: internal error (panic: {}); the instance is now in state Error",
                 func.name(),
                 panic_message(p.as_ref())
@@ -138,7 +138,7 @@ pub unsafe fn instantiate<S: Slave>(
             logging_on,
         );
         let fail = |msg: String| {
-            log.error(&format!("fmi2Instantiate: {msg}"));
+            log.error(format_args!("fmi2Instantiate: {msg}"));
             None
         };
         let Some(name) = name else {
@@ -182,7 +182,7 @@ pub unsafe fn instantiate<S: Slave>(
         Ok(None) => std::ptr::null_mut(),
         Err(p) => {
             let log = Logger::new(functions.logger, functions.componentEnvironment, "", false);
-            log.error(&format!(
+            log.error(format_args!(
                 "fmi2Instantiate: internal error (panic: {})",
                 panic_message(p.as_ref())
             ));

@@ -3,8 +3,14 @@
 //! The callback is printf-like, so every message is formatted here and passed as the format
 //! string with `%` doubled: no importer can misread it. A NULL callback is tolerated (messages
 //! are dropped), and the componentEnvironment the importer gave is passed back unchanged.
+//!
+//! Messages arrive as `Display` (`format_args!` at the call site), and are formatted only when
+//! they will be delivered, into a buffer of the instance's: logging allocates nothing after
+//! the first long message, so a step that warns allocates nothing either.
 
-use std::ffi::CString;
+use std::cell::RefCell;
+use std::ffi::{c_char, CString};
+use std::fmt::{self, Write as _};
 
 use fmi_sys::fmi2::{
     fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status, fmi2Status_fmi2Error,
@@ -38,20 +44,30 @@ pub struct Logger {
     callback: fmi2CallbackLogger,
     env: fmi2ComponentEnvironment,
     instance_name: CString,
+    /// The categories' names as C strings, in [`Category`] order.
+    categories: [CString; 4],
+    /// The message being delivered, escaped and NUL-terminated.
+    buf: RefCell<Vec<u8>>,
     enabled: [bool; 4],
     /// The FMI function being served (set on entry by `instance::call`), so a slave's
     /// messages can name it without having it passed down.
     call: &'static str,
 }
 
-/// A message as the printf-like callback must receive it: `%` doubled, NUL bytes dropped.
-pub fn escape(msg: &str) -> CString {
-    let s: String = msg
-        .replace('%', "%%")
-        .chars()
-        .filter(|&c| c != '\0')
-        .collect();
-    CString::new(s).expect("NULs removed")
+/// Writes a message as the printf-like callback must receive it: `%` doubled, NUL dropped.
+struct Escaped<'a>(&'a mut Vec<u8>);
+
+impl fmt::Write for Escaped<'_> {
+    fn write_str(&mut self, s: &str) -> fmt::Result {
+        for b in s.bytes() {
+            match b {
+                b'%' => self.0.extend_from_slice(b"%%"),
+                0 => {}
+                b => self.0.push(b),
+            }
+        }
+        Ok(())
+    }
 }
 
 impl Logger {
@@ -68,6 +84,8 @@ impl Logger {
             env,
             // Not a format string: only NULs need removing.
             instance_name: CString::new(instance_name.replace('\0', "")).expect("no NUL"),
+            categories: [0, 1, 2, 3].map(|i| CString::new(CATEGORIES[i].0).expect("no NUL")),
+            buf: RefCell::new(Vec::with_capacity(1024)),
             enabled: [true, true, true, logging_on],
             call: "fmi2Instantiate",
         }
@@ -90,19 +108,26 @@ impl Logger {
         self.enabled[c as usize] && self.callback.is_some()
     }
 
-    pub fn log(&self, status: Status, category: Category, msg: &str) {
+    pub fn log(&self, status: Status, category: Category, msg: impl fmt::Display) {
         let Some(cb) = self.callback else { return };
         if !self.enabled[category as usize] {
             return;
         }
+        // A logger that calls back into this instance while a message is delivered gets
+        // that second message dropped rather than a panic.
+        let Ok(mut buf) = self.buf.try_borrow_mut() else {
+            return;
+        };
+        buf.clear();
+        // Formatting into a Vec cannot fail; a Display of ours that fails gives a cut message.
+        let _ = write!(Escaped(&mut buf), "{msg}");
+        buf.push(0);
         let status: fmi2Status = match status {
             Status::Ok | Status::Discard => fmi2Status_fmi2OK,
             Status::Warning => fmi2Status_fmi2Warning,
             Status::Refused | Status::Error => fmi2Status_fmi2Error,
             Status::Fatal => fmi2Status_fmi2Fatal,
         };
-        let category = CString::new(category.name()).expect("no NUL");
-        let msg = escape(msg);
         // SAFETY: the importer promised a valid logger for the instance's lifetime; all strings
         // are NUL-terminated and outlive the call; the format string has no conversions.
         unsafe {
@@ -110,17 +135,17 @@ impl Logger {
                 self.env,
                 self.instance_name.as_ptr(),
                 status,
-                category.as_ptr(),
-                msg.as_ptr(),
+                self.categories[category as usize].as_ptr(),
+                buf.as_ptr() as *const c_char,
             )
         }
     }
 
-    pub fn warning(&self, msg: &str) {
+    pub fn warning(&self, msg: impl fmt::Display) {
         self.log(Status::Warning, Category::Warning, msg)
     }
 
-    pub fn error(&self, msg: &str) {
+    pub fn error(&self, msg: impl fmt::Display) {
         self.log(Status::Error, Category::Error, msg)
     }
 
@@ -164,7 +189,9 @@ mod tests {
 
     #[test]
     fn escapes_percent_and_nul() {
-        assert_eq!(escape("100% of %s\0x").to_str().unwrap(), "100%% of %%sx");
+        let mut v = Vec::new();
+        write!(Escaped(&mut v), "{}", "100% of %s\0x").unwrap();
+        assert_eq!(v, b"100%% of %%sx");
     }
 
     #[test]

@@ -110,7 +110,7 @@ pub fn unknown_vr(func: &str, vr: &[u32], n: usize, log: &Logger) -> Status {
     if n == 0 {
         return Status::Ok;
     }
-    log.error(&format!(
+    log.error(format_args!(
         "{func}: unknown value reference {} (this FMU has no variables of this type)",
         vr[0]
     ));

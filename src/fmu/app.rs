@@ -239,7 +239,7 @@ impl LegApp {
         match self.vars.get(vr as usize) {
             Some(v) if v.ty == ty => Some(v),
             Some(v) => {
-                log.error(&format!(
+                log.error(format_args!(
                     "{}: value reference {vr} is {}, a {} variable",
                     log.call(),
                     v.name,
@@ -248,7 +248,7 @@ impl LegApp {
                 None
             }
             None => {
-                log.error(&format!("{}: unknown value reference {vr}", log.call()));
+                log.error(format_args!("{}: unknown value reference {vr}", log.call()));
                 None
             }
         }
@@ -271,16 +271,17 @@ impl LegApp {
         ) {
             Ok(r) => r,
             Err(e) => {
-                log.error(&format!("{}: {e}", log.call()));
+                log.error(format_args!("{}: {e}", log.call()));
                 return Status::Error;
             }
         };
         st.dirty = false;
         let mut status = Status::Ok;
         if !report.is_clean() {
-            for msg in self.leg.describe(&report, st.time, &st.params, &st.outputs) {
-                log.warning(&format!("{}: {msg}", log.call()));
-            }
+            self.leg
+                .describe(&report, st.time, &st.params, &st.outputs, |msg| {
+                    log.warning(format_args!("{}: {msg}", log.call()))
+                });
             status = st.warning();
         }
         let n_leg = st.outputs.tau.len();
@@ -288,7 +289,7 @@ impl LegApp {
             v.causality == Causality::Output
                 && st.real(v.role, n_leg).is_some_and(|x| !x.is_finite())
         }) {
-            log.error(&format!(
+            log.error(format_args!(
                 "{}: the model gave {} = {} at time {}",
                 log.call(),
                 v.name,
@@ -317,7 +318,7 @@ impl Slave for LegApp {
             Ok(text) => LegApp::from_model_json(&text, &file.display().to_string()),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
                 // The embedded copy is the same data (same GUID), so carry on with it.
-                log.warning(&format!(
+                log.warning(format_args!(
                     "fmi2Instantiate: {} not found; using the model data built into the binary",
                     file.display()
                 ));
@@ -338,11 +339,13 @@ impl Slave for LegApp {
 
     fn setup_experiment(&mut self, start_time: f64, stop: Option<f64>, log: &Logger) -> Status {
         if !start_time.is_finite() {
-            log.error(&format!("fmi2SetupExperiment: startTime = {start_time}"));
+            log.error(format_args!(
+                "fmi2SetupExperiment: startTime = {start_time}"
+            ));
             return Status::Refused;
         }
         if let Some(s) = stop.filter(|s| !(s.is_finite() && *s >= start_time)) {
-            log.error(&format!(
+            log.error(format_args!(
                 "fmi2SetupExperiment: stopTime = {s} must be finite and not before startTime = {start_time}"
             ));
             return Status::Refused;
@@ -361,7 +364,7 @@ impl Slave for LegApp {
     fn do_step(&mut self, t: f64, h: f64, log: &Logger) -> Status {
         let now = self.st.time;
         if (t - now).abs() > 1e-9 * (1.0 + now.abs()) {
-            log.error(&format!(
+            log.error(format_args!(
                 "fmi2DoStep: currentCommunicationPoint {t} but the FMU is at time {now} (restore an FMU state to go back)"
             ));
             return Status::Refused;
@@ -370,7 +373,7 @@ impl Slave for LegApp {
         // same rounding slack as the communication point).
         if let Some(stop) = self.stop_time {
             if t + h > stop + 1e-9 * (1.0 + stop.abs()) {
-                log.error(&format!(
+                log.error(format_args!(
                     "fmi2DoStep: the step to {} goes past stopTime = {stop} (fmi2SetupExperiment)",
                     t + h
                 ));
@@ -378,7 +381,7 @@ impl Slave for LegApp {
             }
         }
         if let Err(e) = self.leg.check_step(t, h) {
-            log.error(&format!("fmi2DoStep: {e}"));
+            log.error(format_args!("fmi2DoStep: {e}"));
             return Status::Refused;
         }
         // Take the importer's clock, so that rounding in t + h does not accumulate.
@@ -398,7 +401,7 @@ impl Slave for LegApp {
             .leg
             .commit(t, h, &st.inputs, &st.outputs, &mut st.memory)
         {
-            log.error(&format!("fmi2DoStep: {e}"));
+            log.error(format_args!("fmi2DoStep: {e}"));
             return Status::Error;
         }
         st.time = t + h;
@@ -438,7 +441,7 @@ impl Slave for LegApp {
                 return Status::Refused;
             };
             if v.causality == Causality::Output {
-                log.error(&format!(
+                log.error(format_args!(
                     "fmi2SetReal: {} is an output, it cannot be set",
                     v.name
                 ));
@@ -446,14 +449,14 @@ impl Slave for LegApp {
             }
             if v.causality == Causality::Parameter {
                 if phase == Phase::Stepping {
-                    log.error(&format!(
+                    log.error(format_args!(
                         "fmi2SetReal: {} is a fixed parameter: set it before fmi2ExitInitializationMode",
                         v.name
                     ));
                     return Status::Refused;
                 }
                 if !(v.min..=v.max).contains(&x) {
-                    log.error(&format!(
+                    log.error(format_args!(
                         "fmi2SetReal: {} = {x} refused: allowed {}..={}",
                         v.name, v.min, v.max
                     ));
@@ -461,7 +464,7 @@ impl Slave for LegApp {
                 }
             }
             if !x.is_finite() {
-                log.error(&format!(
+                log.error(format_args!(
                     "fmi2SetReal: {} = {x} refused: inputs must be finite",
                     v.name
                 ));
@@ -470,7 +473,7 @@ impl Slave for LegApp {
             // Beyond min/max no posture or load is meaningful (a knee turned 100 rad puts the
             // tibia metres away along its extrapolated splines and the passive forces overflow).
             if v.causality == Causality::Input && !(v.min..=v.max).contains(&x) {
-                log.error(&format!(
+                log.error(format_args!(
                     "fmi2SetReal: {} = {x} refused: outside [{}, {}], the values this model can evaluate",
                     v.name, v.min, v.max
                 ));
@@ -488,7 +491,7 @@ impl Slave for LegApp {
             let [lo, hi] = v.warn_range.unwrap_or([v.min, v.max]);
             if !(lo..=hi).contains(&x) && !self.warned[r as usize] {
                 self.warned[r as usize] = true;
-                log.warning(&format!(
+                log.warning(format_args!(
                     "fmi2SetReal: {} = {x} is outside its range [{lo}, {hi}]; used as given (warned once per instance)",
                     v.name
                 ));
@@ -509,7 +512,7 @@ impl Slave for LegApp {
             ),
         ]) {
             if *was && !now {
-                log.warning(&format!(
+                log.warning(format_args!(
                     "fmi2SetReal: {name} is now the zero vector: {outs} read 0 (not asked) until it is set to a direction"
                 ));
                 status = self.st.warning();
@@ -538,14 +541,14 @@ impl Slave for LegApp {
                 return Status::Refused;
             };
             if phase == Phase::Stepping {
-                log.error(&format!(
+                log.error(format_args!(
                     "fmi2SetInteger: {} is a fixed parameter: set it before fmi2ExitInitializationMode",
                     v.name
                 ));
                 return Status::Refused;
             }
             if !(v.min..=v.max).contains(&(x as f64)) {
-                log.error(&format!(
+                log.error(format_args!(
                     "fmi2SetInteger: {} = {x} refused: allowed {}..={}",
                     v.name, v.min, v.max
                 ));
@@ -555,7 +558,7 @@ impl Slave for LegApp {
         for (&r, &x) in vr.iter().zip(value) {
             let role = self.vars[r as usize].role;
             if let Err(e) = self.st.set_integer(role, x) {
-                log.error(&format!("fmi2SetInteger: {e}"));
+                log.error(format_args!("fmi2SetInteger: {e}"));
                 return Status::Refused;
             }
             self.st.dirty = true;
@@ -592,7 +595,7 @@ impl Slave for LegApp {
             return Status::Ok;
         };
         if let Some(v) = self.var(r, Type::Boolean, log) {
-            log.error(&format!(
+            log.error(format_args!(
                 "fmi2SetBoolean: {} is an output, it cannot be set",
                 v.name
             ));

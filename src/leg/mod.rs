@@ -17,6 +17,8 @@
 
 pub mod derivatives;
 
+use std::fmt;
+
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::{Carry, Criterion, SoSettings, StaticOptimization};
@@ -596,61 +598,74 @@ impl Leg {
         }
     }
 
-    /// The text of the transitions in `report` at `time` (for a log; allocates).
+    /// The text of the transitions in `report` at `time`, one message per `emit` (for a log;
+    /// written as it is read, so it allocates nothing).
     pub fn describe(
         &self,
         report: &Report,
         time: f64,
         params: &Params,
         out: &Outputs,
-    ) -> Vec<String> {
-        let mut msgs = Vec::new();
+        mut emit: impl FnMut(&dyn fmt::Display),
+    ) {
         let legs = self.model.leg_coordinates();
         if report.became_infeasible {
             let tol = params.so.reserve_tolerance;
-            let mut msg = format!(
-                "at time {time} the muscles cannot produce the motion; reserves above reserve_tolerance = {tol} N.m at"
-            );
-            for (c, r) in legs.iter().zip(&out.reserve) {
-                if r.abs() >= tol {
-                    msg.push_str(&format!(" {} ({r:.3} N.m)", c.name));
+            let over = Listed(|f: &mut fmt::Formatter<'_>| {
+                for (c, r) in legs.iter().zip(&out.reserve) {
+                    if r.abs() >= tol {
+                        write!(f, " {} ({r:.3} N.m)", c.name)?;
+                    }
                 }
-            }
-            msgs.push(msg);
+                Ok(())
+            });
+            emit(&format_args!(
+                "at time {time} the muscles cannot produce the motion; reserves above reserve_tolerance = {tol} N.m at{over}"
+            ));
         }
         if report.capacity_became_infeasible {
-            let mut msg = format!(
-                "at time {time} a capacity LP has no solution; reported as 0 with capacity.feasible = false:"
-            );
-            for (k, info) in self.cws.lp_info.iter().enumerate() {
-                if matches!(info.status, SolverStatus::Solved | SolverStatus::Unsolved) {
-                    continue;
+            let failed = Listed(|f: &mut fmt::Formatter<'_>| {
+                for (k, info) in self.cws.lp_info.iter().enumerate() {
+                    if matches!(info.status, SolverStatus::Solved | SolverStatus::Unsolved) {
+                        continue;
+                    }
+                    let Some(slot) = Slot::from_index(k, legs.len()) else {
+                        continue;
+                    };
+                    let status = info.status;
+                    match slot {
+                        Slot::TauMax(c) => write!(f, " tau_max.{} ({status:?})", legs[c].name),
+                        Slot::TauMin(c) => write!(f, " tau_min.{} ({status:?})", legs[c].name),
+                        Slot::QddMax(c) => write!(f, " qdd_max.{} ({status:?})", legs[c].name),
+                        Slot::QddMin(c) => write!(f, " qdd_min.{} ({status:?})", legs[c].name),
+                        Slot::HipAxis => write!(f, " hip_axis.max_torque ({status:?})"),
+                        Slot::TorqueRatio => write!(f, " torque_ratio.max ({status:?})"),
+                        Slot::QddRatio => write!(f, " qdd_ratio.max ({status:?})"),
+                        Slot::FootForce => write!(f, " foot.max_force ({status:?})"),
+                        Slot::FootAcceleration => write!(f, " foot.max_acceleration ({status:?})"),
+                    }?;
                 }
-                let Some(slot) = Slot::from_index(k, legs.len()) else {
-                    continue;
-                };
-                let name = match slot {
-                    Slot::TauMax(c) => format!("tau_max.{}", legs[c].name),
-                    Slot::TauMin(c) => format!("tau_min.{}", legs[c].name),
-                    Slot::QddMax(c) => format!("qdd_max.{}", legs[c].name),
-                    Slot::QddMin(c) => format!("qdd_min.{}", legs[c].name),
-                    Slot::HipAxis => "hip_axis.max_torque".into(),
-                    Slot::TorqueRatio => "torque_ratio.max".into(),
-                    Slot::QddRatio => "qdd_ratio.max".into(),
-                    Slot::FootForce => "foot.max_force".into(),
-                    Slot::FootAcceleration => "foot.max_acceleration".into(),
-                };
-                msg.push_str(&format!(" {name} ({:?})", info.status));
-            }
-            msgs.push(msg);
+                Ok(())
+            });
+            emit(&format_args!(
+                "at time {time} a capacity LP has no solution; reported as 0 with capacity.feasible = false:{failed}"
+            ));
         }
         if report.foot_became_singular {
-            msgs.push(format!(
+            emit(&format_args!(
                 "at time {time} the foot force or acceleration LP is unbounded (singular posture, straight knee?): reported at its cap ({} N, {} m/s2) with foot.singular = true",
                 params.capacity.foot_force_cap, params.capacity.foot_acceleration_cap
             ));
         }
-        msgs
+    }
+}
+
+/// A list written straight into the message (no String built): what `describe` reports.
+struct Listed<F: Fn(&mut fmt::Formatter<'_>) -> fmt::Result>(F);
+
+impl<F: Fn(&mut fmt::Formatter<'_>) -> fmt::Result> fmt::Display for Listed<F> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        (self.0)(f)
     }
 }
 

@@ -74,3 +74,100 @@ fn stepping_with_fatigue_and_capacity_allocates_nothing() {
         assert!(f.real("muscle.iliacus_r.fatigue") < 0.99);
     }
 }
+
+static DELIVERED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+/// A logger that only counts (the capturing one of fmi_support allocates).
+unsafe extern "C" fn count_message(
+    _env: fmi_sys::fmi2::fmi2ComponentEnvironment,
+    _instance: fmi_sys::fmi2::fmi2String,
+    _status: fmi_sys::fmi2::fmi2Status,
+    _category: fmi_sys::fmi2::fmi2String,
+    message: fmi_sys::fmi2::fmi2String,
+) {
+    assert!(!message.is_null());
+    DELIVERED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// Steps that warn (entering and leaving infeasibility), with every call logged, allocate
+/// nothing: messages are formatted into the instance's buffer, and only when delivered.
+#[test]
+fn warning_and_logged_steps_allocate_nothing() {
+    use fmi_sys::fmi2::*;
+    use myofmu::fmi::exports::*;
+    type Plain = unsafe extern "C" fn(
+        fmi2ComponentEnvironment,
+        fmi2String,
+        fmi2Status,
+        fmi2String,
+        fmi2String,
+    );
+    // SAFETY: the FMU passes no variadic arguments (as fmi_support's capture).
+    let logger = Some(unsafe {
+        std::mem::transmute::<
+            Plain,
+            unsafe extern "C" fn(
+                fmi2ComponentEnvironment,
+                fmi2String,
+                fmi2Status,
+                fmi2String,
+                fmi2String,
+                ...
+            ),
+        >(count_message)
+    });
+    let cb = fmi2CallbackFunctions {
+        logger,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    };
+    let name = std::ffi::CString::new("alloc-warn").unwrap();
+    let c = unsafe {
+        fmi2Instantiate(
+            name.as_ptr(),
+            fmi2Type_fmi2CoSimulation,
+            guid().as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            1,
+        )
+    };
+    assert!(!c.is_null());
+    let knee = vr("qdd.knee_angle_r");
+    let outs = output_vrs();
+    let mut values = vec![0.0; outs.len()];
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(fmi2EnterInitializationMode(c), OK);
+        assert_eq!(fmi2ExitInitializationMode(c), OK);
+        // One long message first, so the buffer has reached its size.
+        assert_eq!(fmi2SetReal(c, &knee, 1, &5e4), OK);
+        assert_eq!(fmi2DoStep(c, 0.0, 0.01, 1), WARNING);
+        let before = allocations();
+        let delivered = DELIVERED.load(std::sync::atomic::Ordering::Relaxed);
+        let mut warned = 0;
+        for k in 1..21 {
+            let qdd = if k % 2 == 0 { 5e4 } else { 0.0 };
+            assert_eq!(fmi2SetReal(c, &knee, 1, &qdd), OK);
+            if fmi2DoStep(c, k as f64 * 0.01, 0.01, 1) == WARNING {
+                warned += 1;
+            }
+            assert_eq!(
+                fmi2GetReal(c, outs.as_ptr(), outs.len(), values.as_mut_ptr()),
+                OK
+            );
+        }
+        let n = allocations() - before;
+        let logged = DELIVERED.load(std::sync::atomic::Ordering::Relaxed) - delivered;
+        fmi2FreeInstance(c);
+        assert_eq!(warned, 10, "every other step enters infeasibility");
+        assert!(
+            logged >= 60 + 10,
+            "{logged} messages (3 calls a step, logCalls on, and the warnings)"
+        );
+        assert_eq!(n, 0, "{n} allocations in 20 steps that warned or logged");
+    }
+}

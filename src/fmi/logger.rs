@@ -190,7 +190,7 @@ mod tests {
     #[test]
     fn escapes_percent_and_nul() {
         let mut v = Vec::new();
-        write!(Escaped(&mut v), "{}", "100% of %s\0x").unwrap();
+        Escaped(&mut v).write_str("100% of %s\0x").unwrap();
         assert_eq!(v, b"100%% of %%sx");
     }
 

@@ -20,7 +20,10 @@ use std::time::Instant;
 
 use fmi_sys::fmi2::*;
 use myofmu::fmi::exports::*;
-use myofmu::fmu::interface::{variables, Causality, Role, Spec, Type};
+use myofmu::fmu::interface::Type;
+
+#[path = "support/trial.rs"]
+mod trial;
 
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
@@ -46,8 +49,7 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static A: Counting = Counting;
 
-/// A logger that drops the message (fmi2CallbackLogger is variadic; the FMU passes no variadic
-/// arguments, so a non-variadic callee is compatible on x86-64 and AArch64 Linux).
+/// A logger that counts the messages and prints the first few.
 unsafe extern "C" fn drop_message(
     _env: fmi2ComponentEnvironment,
     _instance: fmi2String,
@@ -65,29 +67,8 @@ unsafe extern "C" fn drop_message(
 }
 static MESSAGES: AtomicUsize = AtomicUsize::new(0);
 
-fn logger() -> fmi2CallbackLogger {
-    type Plain = unsafe extern "C" fn(
-        fmi2ComponentEnvironment,
-        fmi2String,
-        fmi2Status,
-        fmi2String,
-        fmi2String,
-    );
-    // SAFETY: see drop_message.
-    Some(unsafe {
-        std::mem::transmute::<
-            Plain,
-            unsafe extern "C" fn(
-                fmi2ComponentEnvironment,
-                fmi2String,
-                fmi2Status,
-                fmi2String,
-                fmi2String,
-                ...
-            ),
-        >(drop_message)
-    })
-}
+#[path = "../tests/support/variadic_logger.rs"]
+mod variadic_logger;
 
 fn rss_kib() -> u64 {
     let s = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
@@ -148,45 +129,24 @@ fn main() {
         config.retain(|(m, _)| m != n);
         config.push((n.to_string(), v.parse().expect("a number after =")));
     }
-    let csv = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/reference/opensim/trial/subject01_walk1_inputs.csv"
-    );
-    let Ok(text) = std::fs::read_to_string(csv) else {
-        eprintln!("SKIPPED: {csv} is absent (../shared beside the repository)");
+    let Some(trial::Trial {
+        rows,
+        in_vr,
+        in_col,
+        out_vr,
+        vars,
+    }) = trial::load()
+    else {
         return;
     };
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let rows: Vec<Vec<f64>> = lines
-        .filter(|l| !l.is_empty())
-        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
-        .collect();
-    let spec = Spec::from_model_json(myofmu::fmu::EMBEDDED_MODEL).unwrap();
-    let vars = variables(&spec);
-    let mut inputs: Vec<(u32, usize)> = Vec::new();
-    for v in &vars {
-        let col = match v.role {
-            Role::Q(i) => spec.coordinates[i].name.clone(),
-            Role::Qd(i) => format!("{}_u", spec.coordinates[i].name),
-            Role::Qdd(i) => format!("{}_udot", spec.coordinates[i].name),
-            Role::FootForce(k) => format!("foot_force_{}", ["x", "y", "z"][k]),
-            Role::FootPoint(k) => format!("foot_point_{}", ["x", "y", "z"][k]),
-            Role::FootTorque(k) => format!("foot_torque_{}", ["x", "y", "z"][k]),
-            _ => continue,
-        };
-        inputs.push((v.vr, head.iter().position(|h| *h == col).unwrap()));
-    }
-    let (in_vr, in_col): (Vec<u32>, Vec<usize>) = inputs.into_iter().unzip();
-    let out_vr: Vec<u32> = vars
-        .iter()
-        .filter(|v| v.causality == Causality::Output && v.ty == Type::Real)
-        .map(|v| v.vr)
-        .collect();
     let guid = CString::new(myofmu::fmu::GUID).unwrap();
     let name = CString::new("soak").unwrap();
     let cb = fmi2CallbackFunctions {
-        logger: if warnings { logger() } else { None },
+        logger: if warnings {
+            variadic_logger::variadic(drop_message)
+        } else {
+            None
+        },
         allocateMemory: None,
         freeMemory: None,
         stepFinished: None,

@@ -11,7 +11,9 @@ use std::time::Instant;
 
 use fmi_sys::fmi2::*;
 use myofmu::fmi::exports::*;
-use myofmu::fmu::interface::{variables, Causality, Role, Spec, Type};
+
+#[path = "support/trial.rs"]
+mod trial;
 
 fn pct(v: &mut [f64], p: f64) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -27,42 +29,16 @@ fn main() {
         ("tendon", arg(3, 0)),
         ("capacity_mode", arg(4, 0)),
     ];
-    let csv = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/reference/opensim/trial/subject01_walk1_inputs.csv"
-    );
-    let Ok(text) = std::fs::read_to_string(csv) else {
-        eprintln!("SKIPPED: {csv} is absent (../shared beside the repository)");
+    let Some(trial::Trial {
+        rows,
+        in_vr,
+        in_col,
+        out_vr,
+        vars,
+    }) = trial::load()
+    else {
         return;
     };
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let rows: Vec<Vec<f64>> = lines
-        .filter(|l| !l.is_empty())
-        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
-        .collect();
-    let spec = Spec::from_model_json(myofmu::fmu::EMBEDDED_MODEL).unwrap();
-    let vars = variables(&spec);
-    // Each motion and load input and the trial column that feeds it.
-    let mut inputs: Vec<(u32, usize)> = Vec::new();
-    for v in &vars {
-        let col = match v.role {
-            Role::Q(i) => spec.coordinates[i].name.clone(),
-            Role::Qd(i) => format!("{}_u", spec.coordinates[i].name),
-            Role::Qdd(i) => format!("{}_udot", spec.coordinates[i].name),
-            Role::FootForce(k) => format!("foot_force_{}", ["x", "y", "z"][k]),
-            Role::FootPoint(k) => format!("foot_point_{}", ["x", "y", "z"][k]),
-            Role::FootTorque(k) => format!("foot_torque_{}", ["x", "y", "z"][k]),
-            _ => continue,
-        };
-        inputs.push((v.vr, head.iter().position(|h| *h == col).unwrap()));
-    }
-    let (in_vr, in_col): (Vec<u32>, Vec<usize>) = inputs.into_iter().unzip();
-    let out_vr: Vec<u32> = vars
-        .iter()
-        .filter(|v| v.causality == Causality::Output && v.ty == Type::Real)
-        .map(|v| v.vr)
-        .collect();
     let int_vr = |name: &str| vars.iter().find(|v| v.name == name).unwrap().vr;
     let guid = CString::new(myofmu::fmu::GUID).unwrap();
     let name = CString::new("step_cost").unwrap();

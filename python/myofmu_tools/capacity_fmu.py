@@ -21,7 +21,7 @@ from pathlib import Path
 from myofmu_tools.fmu_runner import LegFMU
 from myofmu_tools.paths import DEFAULT_FMU, ROOT
 from myofmu_tools.plot_capacity_polygon import plot as plot_polygons
-from myofmu_tools.plotting import pyplot
+from myofmu_tools.plotting import pyplot, save
 from myofmu_tools.tables import write_csv
 
 LEG = ["hip_flexion_r", "hip_adduction_r", "hip_rotation_r", "knee_angle_r"]
@@ -139,10 +139,7 @@ def fatigue(args) -> int:
     b.set_title("hip maximal-moment polygon (Komura Fig. 19)")
     b.legend()
     b.grid(alpha=0.3)
-    fig.tight_layout()
-    png = out / "fatigue_hold_fmu.png"
-    fig.savefig(png, dpi=110)
-    print(f"wrote {png}")
+    save(fig, out / "fatigue_hold_fmu.png")
     return 0
 
 

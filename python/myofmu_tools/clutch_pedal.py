@@ -24,7 +24,7 @@ import numpy as np
 from myofmu_tools import clutch_motion as cm
 from myofmu_tools.fmu_runner import run_table
 from myofmu_tools.paths import DEFAULT_FMU, ROOT
-from myofmu_tools.plotting import pyplot
+from myofmu_tools.plotting import pyplot, save
 from myofmu_tools.tables import write_csv
 
 JOINTS = ["hip_flexion_r", "knee_angle_r", "ankle_angle_r"]
@@ -94,10 +94,7 @@ def plot(motion: dict, res: dict, path: Path):
     a.set_title("joint reaction forces on the child body")
     a.legend(loc="best", fontsize=8)
     fig.suptitle("myofmu: seated driver pressing a clutch pedal (gait2392 right leg)")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path, say=False)
 
 
 def main(argv: list[str] | None = None) -> int:

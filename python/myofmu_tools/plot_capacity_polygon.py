@@ -17,7 +17,7 @@ import csv
 from collections import defaultdict
 from pathlib import Path
 
-from myofmu_tools.plotting import pyplot
+from myofmu_tools.plotting import pyplot, save
 
 # In-plane axis names per plane (OpenSim pelvis frame, right hip).
 AXES = {
@@ -69,10 +69,7 @@ def plot(src, dst) -> None:
             ax.set_ylabel(AXES[plane][1] + " (N m)", fontsize=8)
             ax.set_title(f"posture {labels[p]}\n{plane} plane", fontsize=9)
     fig.suptitle("Hip maximal-moment polygons (gait2392 right leg, static)")
-    fig.tight_layout()
-    fig.savefig(dst, dpi=110)
-    plt.close(fig)
-    print("wrote", dst)
+    save(fig, dst)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import csv
 
-from myofmu_tools.plotting import pyplot
+from myofmu_tools.plotting import pyplot, save
 
 NAMES = {1: "1: sum F^2", 2: "2: sum (F/F0)^2", 3: "3: sum (F/A)^2", 4: "4: min max F/F0",
          5: "5: sum a^2 (OpenSim)", 6: "6: physiological"}
@@ -34,10 +34,7 @@ def plot(src, dst) -> None:
     axes[0].set_ylabel("resultant force (body weights)")
     axes[2].legend(fontsize=8)
     fig.suptitle("subject01 walking trial, right leg: joint reaction forces by recruitment criterion")
-    fig.tight_layout()
-    fig.savefig(dst, dpi=110)
-    plt.close(fig)
-    print("wrote", dst)
+    save(fig, dst)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -15,7 +15,7 @@ import csv
 from pathlib import Path
 
 from myofmu_tools.paths import ROOT
-from myofmu_tools.plotting import pyplot
+from myofmu_tools.plotting import pyplot, save
 
 
 def read(path):
@@ -63,11 +63,7 @@ def plot(d) -> Path:
     ax[2].set_ylabel("fraction of motor units")
     ax[2].set_title("Three-compartment (3CC-r), knee extensor", fontsize=10)
     ax[2].legend(fontsize=8)
-    fig.tight_layout()
-    out = d / "fatigue.png"
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save(fig, d / "fatigue.png", dpi=120, say=False)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -95,27 +95,7 @@ unsafe extern "C" fn count_message(
 fn warning_and_logged_steps_allocate_nothing() {
     use fmi_sys::fmi2::*;
     use myofmu::fmi::exports::*;
-    type Plain = unsafe extern "C" fn(
-        fmi2ComponentEnvironment,
-        fmi2String,
-        fmi2Status,
-        fmi2String,
-        fmi2String,
-    );
-    // SAFETY: the FMU passes no variadic arguments (as fmi_support's capture).
-    let logger = Some(unsafe {
-        std::mem::transmute::<
-            Plain,
-            unsafe extern "C" fn(
-                fmi2ComponentEnvironment,
-                fmi2String,
-                fmi2Status,
-                fmi2String,
-                fmi2String,
-                ...
-            ),
-        >(count_message)
-    });
+    let logger = crate::support::variadic_logger::variadic(count_message);
     let cb = fmi2CallbackFunctions {
         logger,
         allocateMemory: None,

@@ -112,6 +112,56 @@ pub fn report(target: &str, figures: &str, findings: &[String]) {
     );
 }
 
+/// What the model-reading targets count: a reader's refusals (each with a message) and the
+/// models it accepted, each evaluated once.
+#[derive(Default)]
+pub struct Tally {
+    refused: usize,
+    accepted: usize,
+    findings: Vec<String>,
+}
+
+impl Tally {
+    /// One reader's answer to input `what` (a panic already turned into `Err`).
+    pub fn judge(
+        &mut self,
+        what: &str,
+        read: Result<Result<myofmu::model::Model, String>, String>,
+    ) {
+        match read {
+            Err(e) => self.findings.push(format!("{what}: {e}")),
+            Ok(Err(msg)) => {
+                self.refused += 1;
+                if msg.trim().is_empty() {
+                    self.findings
+                        .push(format!("{what}: an empty error message"));
+                }
+            }
+            Ok(Ok(model)) => {
+                self.accepted += 1;
+                match no_panic("evaluate", || evaluate_model(model)) {
+                    Ok(Ok(())) => {}
+                    Ok(Err(e)) | Err(e) => self.findings.push(format!("{what}: {e}")),
+                }
+            }
+        }
+    }
+
+    pub fn report(&self, target: &str, inputs: &str, read: &str, t0: std::time::Instant) {
+        report(
+            target,
+            &format!(
+                "{} {inputs}: {} refused with a message, {} {read} and evaluated, in {:.1} s",
+                self.refused + self.accepted,
+                self.refused,
+                self.accepted,
+                t0.elapsed().as_secs_f64()
+            ),
+            &self.findings,
+        );
+    }
+}
+
 /// One evaluation of an accepted model at rest and at its default pose, compliant tendon and
 /// capacity on: an error or finite outputs, never a panic (checked by the caller) or NaN.
 pub fn evaluate_model(model: myofmu::model::Model) -> Result<(), String> {

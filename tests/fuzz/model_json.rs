@@ -3,7 +3,7 @@
 use serde_json::Value;
 
 use crate::support::common;
-use crate::{evaluate_model, no_panic, report, Rng};
+use crate::{no_panic, Rng, Tally};
 use myofmu::model::Model;
 
 /// A random node of the tree, reached by a random walk from the root (its path of keys).
@@ -86,8 +86,7 @@ fn mutated_model_data_gives_errors_not_panics() {
     let good: Value = serde_json::from_str(&text).unwrap();
     let mut rng = Rng::new(crate::seed() ^ 0x1507);
     let n = 300 * crate::scale();
-    let (mut refused, mut accepted) = (0, 0);
-    let mut findings = Vec::new();
+    let mut tally = Tally::default();
     let t0 = std::time::Instant::now();
     for i in 0..n {
         let mut v = good.clone();
@@ -95,31 +94,8 @@ fn mutated_model_data_gives_errors_not_panics() {
             .map(|_| mutate(&mut rng, &mut v))
             .collect();
         let m = v.to_string();
-        match no_panic("read", || Model::from_json(&m)) {
-            Err(e) => findings.push(format!("mutation {i} ({}): {e}", what.join("; "))),
-            Ok(Err(msg)) => {
-                refused += 1;
-                if msg.trim().is_empty() {
-                    findings.push(format!("mutation {i}: an empty error message"));
-                }
-            }
-            Ok(Ok(model)) => {
-                accepted += 1;
-                match no_panic("evaluate", || evaluate_model(model)) {
-                    Ok(Ok(())) => {}
-                    Ok(Err(e)) | Err(e) => {
-                        findings.push(format!("mutation {i} ({}): {e}", what.join("; ")))
-                    }
-                }
-            }
-        }
+        let read = no_panic("read", || Model::from_json(&m));
+        tally.judge(&format!("mutation {i} ({})", what.join("; ")), read);
     }
-    report(
-        "model_json",
-        &format!(
-            "{n} mutated model files: {refused} refused with a message, {accepted} read and evaluated, in {:.1} s",
-            t0.elapsed().as_secs_f64()
-        ),
-        &findings,
-    );
+    tally.report("model_json", "mutated model files", "read", t0);
 }

@@ -1,7 +1,7 @@
 //! The `.osim` importer on mutated gait2392 files: an error with a message, never a panic;
 //! whatever it accepts evaluates to finite outputs or an error.
 use crate::support::common;
-use crate::{evaluate_model, no_panic, report, Rng};
+use crate::{no_panic, Rng, Tally};
 use myofmu::model::osim;
 
 /// One mutation of the XML text: an element removed, duplicated or renamed, a text value
@@ -69,35 +69,13 @@ fn mutated_osim_files_give_errors_not_panics() {
         .collect();
     let mut rng = Rng::new(crate::seed() ^ 0x05_1b);
     let n = 150 * crate::scale();
-    let (mut refused, mut accepted) = (0, 0);
-    let mut findings = Vec::new();
+    let mut tally = Tally::default();
     let t0 = std::time::Instant::now();
     for i in 0..n {
         let m = mutate(&mut rng, &text, &elements, &texts);
         let side = if rng.chance(0.5) { "r" } else { "l" };
-        match no_panic("import", || osim::import_str(&m, side, "fuzz.osim")) {
-            Err(e) => findings.push(format!("mutation {i}: {e}")),
-            Ok(Err(msg)) => {
-                refused += 1;
-                if msg.trim().is_empty() {
-                    findings.push(format!("mutation {i}: an empty error message"));
-                }
-            }
-            Ok(Ok(model)) => {
-                accepted += 1;
-                match no_panic("evaluate", || evaluate_model(model)) {
-                    Ok(Ok(())) => {}
-                    Ok(Err(e)) | Err(e) => findings.push(format!("mutation {i}: {e}")),
-                }
-            }
-        }
+        let read = no_panic("import", || osim::import_str(&m, side, "fuzz.osim"));
+        tally.judge(&format!("mutation {i}"), read);
     }
-    report(
-        "osim",
-        &format!(
-            "{n} mutated gait2392 files: {refused} refused with a message, {accepted} imported and evaluated, in {:.1} s",
-            t0.elapsed().as_secs_f64()
-        ),
-        &findings,
-    );
+    tally.report("osim", "mutated gait2392 files", "imported", t0);
 }

@@ -59,27 +59,7 @@ unsafe extern "C" fn capture(
 }
 
 pub fn logger() -> fmi2CallbackLogger {
-    type Plain = unsafe extern "C" fn(
-        fmi2ComponentEnvironment,
-        fmi2String,
-        fmi2Status,
-        fmi2String,
-        fmi2String,
-    );
-    // SAFETY: see capture().
-    Some(unsafe {
-        std::mem::transmute::<
-            Plain,
-            unsafe extern "C" fn(
-                fmi2ComponentEnvironment,
-                fmi2String,
-                fmi2Status,
-                fmi2String,
-                fmi2String,
-                ...
-            ),
-        >(capture)
-    })
+    super::variadic_logger::variadic(capture)
 }
 
 pub fn callbacks(env: usize) -> fmi2CallbackFunctions {

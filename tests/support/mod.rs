@@ -7,3 +7,4 @@ pub mod alloc_counter;
 pub mod common;
 pub mod fmi_support;
 pub mod solver_common;
+pub mod variadic_logger;

@@ -30,7 +30,12 @@ fn main() {
         println!("cargo:rerun-if-env-changed={v}");
     }
     // The interface crate is a build-dependency: cargo reruns this script when it changes.
-    for f in ["build.rs", "src/fmi/exports.rs"] {
+    for f in [
+        "build.rs",
+        "src/fmi/exports.rs",
+        "LICENSE-MIT",
+        "LICENSE-APACHE",
+    ] {
         println!("cargo:rerun-if-changed={f}");
     }
 
@@ -48,6 +53,29 @@ fn main() {
     let xml = interface::model_description(&model_json)
         .unwrap_or_else(|e| fail(&format!("{}: {e}", model_path.display())));
     let guid = interface::guid(&model_json).expect("checked by model_description");
+    let spec = interface::Spec::from_model_json(&model_json).expect("checked by model_description");
+    // documentation/ of the FMU (FMI 2.0: index.html is the entry point; _main.html, the
+    // FMI 1.0 name, is the same page for importers that look for it).
+    let licence = |f: &str| {
+        fs::read_to_string(manifest.join(f)).unwrap_or_else(|e| fail(&format!("{f}: {e}")))
+    };
+    let html = interface::documentation_html(&spec, &guid);
+    let documentation: Vec<(String, Vec<u8>)> = vec![
+        ("index.html".into(), html.clone().into_bytes()),
+        ("_main.html".into(), html.into_bytes()),
+        (
+            "LICENSE-MIT.txt".into(),
+            licence("LICENSE-MIT").into_bytes(),
+        ),
+        (
+            "LICENSE-APACHE.txt".into(),
+            licence("LICENSE-APACHE").into_bytes(),
+        ),
+        (
+            "ATTRIBUTION.txt".into(),
+            interface::attribution_text(&spec).into_bytes(),
+        ),
+    ];
     let model_file = model_path
         .file_name()
         .and_then(|n| n.to_str())
@@ -80,7 +108,15 @@ fn main() {
         for f in ["src", "interface", "Cargo.toml", "Cargo.lock"] {
             println!("cargo:rerun-if-changed={f}");
         }
-        package(&manifest, &out, &xml, &model_path, &model_file, &header);
+        package(
+            &manifest,
+            &out,
+            &xml,
+            &model_path,
+            &model_file,
+            &header,
+            &documentation,
+        );
     }
 }
 
@@ -132,6 +168,7 @@ fn package(
     model_path: &Path,
     model_file: &str,
     header: &Path,
+    documentation: &[(String, Vec<u8>)],
 ) {
     // OUT_DIR is <target>/release/build/<pkg>-<hash>/out.
     let target = out
@@ -167,17 +204,23 @@ fn package(
     let opts = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated)
         .unix_permissions(0o644);
-    let entries: [(&str, &[u8], u32); 3] = [
-        ("modelDescription.xml", xml.as_bytes(), 0o644),
-        (
-            &format!("binaries/linux64/{}.so", interface::MODEL_IDENTIFIER),
-            &so,
-            0o755,
-        ),
-        (&format!("resources/{model_file}"), &model, 0o644),
+    let so_name = format!("binaries/linux64/{}.so", interface::MODEL_IDENTIFIER);
+    let model_name = format!("resources/{model_file}");
+    let mut entries: Vec<(String, &[u8], u32)> = vec![
+        ("modelDescription.xml".into(), xml.as_bytes(), 0o644),
+        (so_name, &so, 0o755),
+        (model_name, &model, 0o644),
     ];
+    for (name, data) in documentation {
+        entries.push((format!("documentation/{name}"), data, 0o644));
+    }
     let zipped = (|| -> zip::result::ZipResult<()> {
-        for d in ["binaries/", "binaries/linux64/", "resources/"] {
+        for d in [
+            "binaries/",
+            "binaries/linux64/",
+            "resources/",
+            "documentation/",
+        ] {
             zip.add_directory(d, opts.unix_permissions(0o755))?;
         }
         for (name, data, mode) in entries {

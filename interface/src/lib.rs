@@ -42,6 +42,8 @@ pub struct Spec {
     pub muscles: Vec<String>,
     /// The leg's joints (after the pelvis joint), for the reaction outputs.
     pub joints: Vec<String>,
+    /// Whom the model data credits (authors, licence), as the data file says.
+    pub credits: String,
 }
 
 #[derive(Clone, Debug, PartialEq, serde::Deserialize)]
@@ -61,6 +63,8 @@ struct SpecData {
     coordinates: Vec<CoordSpec>,
     muscles: Vec<Named>,
     joints: Vec<Named>,
+    #[serde(default)]
+    credits: String,
 }
 
 #[derive(serde::Deserialize)]
@@ -94,6 +98,7 @@ impl Spec {
             muscles: data.muscles.into_iter().map(|m| m.name).collect(),
             // The pelvis joint carries no reaction output.
             joints: data.joints.into_iter().skip(1).map(|j| j.name).collect(),
+            credits: data.credits,
         })
     }
 
@@ -1013,6 +1018,53 @@ fn xml_escape(s: &str) -> String {
     o
 }
 
+pub const AUTHOR: &str = "the myofmu developers";
+/// Who holds what: the software, and the model data it ships.
+pub const COPYRIGHT: &str =
+    "Software: the myofmu developers. Model data: derived from the OpenSim \
+gait2392 model (Delp et al. 1990; Thelen, Seth, Anderson, Delp), Creative Commons Attribution 3.0 \
+(CC BY 3.0): credit its authors wherever it goes";
+pub const LICENSE: &str = "Software: MIT OR Apache-2.0. Model data (resources/*.json): CC BY 3.0, \
+derived from OpenSim gait2392. Texts and attribution: documentation/index.html";
+
+/// Degrees for the angular units (FMI 2.0 DisplayUnit, factor 180/pi): importers that honour
+/// it show joint angles in degrees while the values stay SI.
+pub fn display_unit(unit: &str) -> Option<&'static str> {
+    match unit {
+        "rad" => Some("deg"),
+        "rad/s" => Some("deg/s"),
+        "rad/s2" => Some("deg/s2"),
+        _ => None,
+    }
+}
+
+/// What the FMU computes, from the variables it has (so the text cannot go stale), with the
+/// model's name and side.
+pub fn description(spec: &Spec) -> String {
+    let vars = variables(spec);
+    let has = |f: &dyn Fn(&Role) -> bool| vars.iter().any(|v| f(&v.role));
+    let side = if spec.side == "l" { "left" } else { "right" };
+    let mut parts = vec!["inverse-dynamics joint torques, muscle lengths, speeds and moment arms"];
+    if has(&|r| matches!(r, Role::Force(_))) {
+        parts.push("muscle forces and activations by static optimisation (several criteria)");
+    }
+    if has(&|r| matches!(r, Role::ReactionForce { .. })) {
+        parts.push("joint reaction forces");
+    }
+    if has(&|r| matches!(r, Role::TauMax(_))) {
+        parts.push("maximal joint torques, accelerations and foot forces (Komura et al. 1999)");
+    }
+    if has(&|r| matches!(r, Role::Fatigue(_))) {
+        parts.push("muscle fatigue and what it leaves of that capacity");
+    }
+    format!(
+        "Human {side} leg musculoskeletal model {} ({} muscles; OpenSim gait2392, Delp et al. 1990): {}",
+        spec.model_name,
+        spec.muscles.len(),
+        parts.join("; ")
+    )
+}
+
 const GUID_PLACEHOLDER: &str = "{00000000-0000-0000-0000-000000000000}";
 
 /// The modelDescription.xml for this model data.
@@ -1062,13 +1114,11 @@ fn model_description_with_guid(spec: &Spec, guid: &str) -> String {
     let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(
         x,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="{MODEL_IDENTIFIER}" guid="{guid}" description="{}" version="{}" license="{}" generationTool="myofmu build.rs ({INTERFACE_VERSION})" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
-        xml_escape(&format!(
-            "Human leg musculoskeletal model {} (OpenSim gait2392): inverse dynamics, muscle lengths, speeds and moment arms",
-            spec.model_name
-        )),
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="{MODEL_IDENTIFIER}" guid="{guid}" description="{}" author="{AUTHOR}" version="{}" copyright="{}" license="{}" generationTool="myofmu build.rs ({INTERFACE_VERSION})" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
+        xml_escape(&description(spec)),
         env!("CARGO_PKG_VERSION"),
-        env!("CARGO_PKG_LICENSE"),
+        xml_escape(COPYRIGHT),
+        xml_escape(LICENSE),
     );
     let _ = writeln!(
         x,
@@ -1082,9 +1132,15 @@ fn model_description_with_guid(spec: &Spec, guid: &str) -> String {
                 let _ = write!(base, r#" {k}="{e}""#);
             }
         }
+        let display = display_unit(name).map_or(String::new(), |d| {
+            format!(
+                r#"<DisplayUnit name="{d}" factor="{}"/>"#,
+                180.0 / std::f64::consts::PI
+            )
+        });
         let _ = writeln!(
             x,
-            r#"    <Unit name="{}"><BaseUnit{base}/></Unit>"#,
+            r#"    <Unit name="{}"><BaseUnit{base}/>{display}</Unit>"#,
             xml_escape(name)
         );
     }
@@ -1119,6 +1175,9 @@ fn model_description_with_guid(spec: &Spec, guid: &str) -> String {
         let _ = write!(x, "><{}", v.ty.as_str());
         if let Some(u) = v.unit {
             let _ = write!(x, r#" unit="{}""#, xml_escape(u));
+            if let Some(d) = display_unit(u) {
+                let _ = write!(x, r#" displayUnit="{d}""#);
+            }
         }
         if v.ty != Type::Boolean {
             let _ = write!(
@@ -1211,4 +1270,112 @@ pub fn markdown_table(spec: &Spec) -> String {
         );
     }
     s
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// `documentation/index.html` of the FMU: what it computes, how to drive it, units and signs,
+/// licences and attribution, and every variable (the table of `docs/variables.md`), so that
+/// an engineer who receives only the `.fmu` can read what each parameter means.
+pub fn documentation_html(spec: &Spec, guid: &str) -> String {
+    let mut h = String::with_capacity(600 * spec.muscles.len() * 8);
+    let version = env!("CARGO_PKG_VERSION");
+    let _ = write!(
+        h,
+        r#"<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>myofmu {version}: {name}</title>
+<style>body{{font-family:sans-serif;max-width:80em;margin:1em auto;line-height:1.4}}
+table{{border-collapse:collapse;font-size:85%}}td,th{{border:1px solid #bbb;padding:2px 4px;vertical-align:top}}
+code{{background:#f3f3f3}}</style></head><body>
+<h1>myofmu {version}</h1>
+<p>{description}</p>
+<p>FMI 2.0 co-simulation FMU, model identifier <code>{MODEL_IDENTIFIER}</code>, GUID <code>{guid}</code>,
+interface {INTERFACE_VERSION}. Model data: <code>{name}</code> ({side} leg, {nm} muscles, {nc} coordinates).</p>
+<h2>Driving it</h2>
+<ul>
+<li>Inputs every communication point: the coordinates <code>q.*</code> (the six pelvis coordinates
+give the pelvis pose in ground), their speeds <code>qd.*</code> and accelerations <code>qdd.*</code>
+(or <code>derivatives</code> = 1: estimated from the <code>q.*</code> samples), and the load on the
+foot <code>foot.force.*</code>, <code>foot.point.*</code>, <code>foot.torque.*</code> (ground frame,
+applied to calcn).</li>
+<li>The model is algebraic: outputs read after setting inputs are those of the new inputs;
+<code>fmi2DoStep(t, h)</code> evaluates the inputs set for <code>t</code> and moves time to
+<code>t + h</code> (muscle fatigue and the activation limits of criterion 6 carry over steps).</li>
+<li>Integer parameters (<code>criterion</code>, <code>tendon</code>, <code>capacity_mode</code>,
+<code>fatigue_model</code>, <code>exertion</code>, <code>derivatives</code>,
+<code>warning_status</code>) are set before <code>fmi2ExitInitializationMode</code>; their
+descriptions below say what each value means.</li>
+<li>fmi2Warning: the result is computed but not all it should be (the muscles cannot produce
+the motion, a capacity LP has no solution, an input outside its coordinate's range); the
+message says what. <code>warning_status</code> = 1 returns fmi2OK instead (the message is still
+logged). fmi2Error: the call was refused (nothing changed) or failed (the instance is then in
+the Error state: <code>fmi2Reset</code>, <code>fmi2SetFMUstate</code> or
+<code>fmi2FreeInstance</code>).</li>
+</ul>
+<h2>Units and signs</h2>
+<p>SI throughout: rad, m, N, N.m, s (angles are declared with a <code>deg</code> display unit, so
+importers that honour it show degrees while values stay in radians). Coordinates, bodies and
+muscles have their OpenSim names; signs are OpenSim's (<code>knee_angle_r</code> is negative in
+flexion). Ground frame as OpenSim's: x forward, y up, z to the right. Moment arms are
+-d(length)/dq; joint reactions are the forces and moments on the child body, in ground.</p>
+<h2>Licences and attribution</h2>
+<ul>
+<li>Software (the binary and its sources): MIT OR Apache-2.0, at your option;
+<a href="LICENSE-MIT.txt">LICENSE-MIT.txt</a>, <a href="LICENSE-APACHE.txt">LICENSE-APACHE.txt</a>.</li>
+<li>Model data (<code>resources/*.json</code>): derived by myofmu's importer from the OpenSim
+gait2392 model, distributed by OpenSim under the Creative Commons Attribution 3.0 licence
+(<a href="https://creativecommons.org/licenses/by/3.0/">CC BY 3.0</a>): you may share and adapt it,
+also commercially, if you credit its authors. Credit, as the data file gives it:
+<blockquote>{credits}</blockquote>
+See <a href="ATTRIBUTION.txt">ATTRIBUTION.txt</a>.</li>
+</ul>
+<h2>Variables</h2>
+<table><tr><th>name</th><th>vr</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>start</th><th>min</th><th>max</th><th>description</th></tr>
+"#,
+        name = html_escape(&spec.model_name),
+        description = html_escape(&description(spec)),
+        side = if spec.side == "l" { "left" } else { "right" },
+        nm = spec.muscles.len(),
+        nc = spec.coordinates.len(),
+        credits = html_escape(&spec.credits),
+    );
+    for v in variables(spec) {
+        let _ = writeln!(
+            h,
+            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            html_escape(&v.name),
+            v.vr,
+            v.causality.as_str(),
+            v.variability.as_str(),
+            v.ty.as_str(),
+            v.unit.unwrap_or(""),
+            v.start.map(|x| fmt_value(v.ty, x)).unwrap_or_default(),
+            fmt_value(v.ty, v.min),
+            fmt_value(v.ty, v.max),
+            html_escape(&v.description)
+        );
+    }
+    h.push_str("</table>\n</body></html>\n");
+    h
+}
+
+/// `documentation/ATTRIBUTION.txt`: what is under which licence, and whom to credit.
+pub fn attribution_text(spec: &Spec) -> String {
+    format!(
+        "myofmu {version}\n\n\
+Software: Copyright (c) 2026 the myofmu developers, licensed under the MIT licence or the\n\
+Apache License 2.0, at your option (LICENSE-MIT.txt, LICENSE-APACHE.txt).\n\n\
+Model data ({name}, resources/*.json): derived by myofmu's own importer from the OpenSim\n\
+gait2392 model, which OpenSim distributes under the Creative Commons Attribution 3.0\n\
+licence (https://creativecommons.org/licenses/by/3.0/). Changes: converted to myofmu's JSON\n\
+format, one leg kept (side {side}). Credit, as the model gives it:\n\n{credits}\n",
+        version = env!("CARGO_PKG_VERSION"),
+        name = spec.model_name,
+        side = spec.side,
+        credits = spec.credits,
+    )
 }

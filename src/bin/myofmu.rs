@@ -5,7 +5,9 @@ use std::process::ExitCode;
 
 const USAGE: &str = "usage: myofmu import <model.osim> --side r|l -o <out.json>
        myofmu describe [<model.json>]   print the FMU's variables as a Markdown table
-                                        (default: the model data built into this binary)";
+                                        (default: the model data built into this binary)
+       myofmu --version                 the version, the interface, and the built-in model
+                                        with the GUID of its FMU";
 
 fn import(args: &[String]) -> Result<(), String> {
     let mut input = None;
@@ -71,6 +73,17 @@ fn main() -> ExitCode {
     let result = match args.first().map(String::as_str) {
         Some("import") => import(&args[1..]),
         Some("describe") => describe(&args[1..]),
+        Some("--version" | "-V") => {
+            println!(
+                "myofmu {} (interface {}; model {} from {}, FMU GUID {})",
+                env!("CARGO_PKG_VERSION"),
+                myofmu::fmu::interface::INTERFACE_VERSION,
+                myofmu::fmu::embedded_spec().model_name,
+                myofmu::fmu::MODEL_FILE,
+                myofmu::fmu::GUID
+            );
+            Ok(())
+        }
         _ => Err(USAGE.to_string()),
     };
     match result {

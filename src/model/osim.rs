@@ -22,11 +22,24 @@ use crate::muscle::ThelenParams;
 use roxmltree::{Document, Node};
 use std::path::Path;
 
+/// The importer reads models of the gait2392 family (its muscles and joints), which OpenSim
+/// distributes under CC BY 3.0 with this credit; the file's own `<credits>` follow it.
 const CREDITS: &str =
     "Delp S.L., Loan J.P., Hoy M.G., Zajac F.E., Topp E.L., Rosen J.M. (1990) An \
 interactive graphics-based model of the lower extremity to study orthopaedic surgical procedures. \
 IEEE Trans Biomed Eng 37:757-767; OpenSim gait2392 model (Thelen, Seth, Anderson, Delp), \
 CC BY 3.0. Imported by myofmu.";
+
+/// [`CREDITS`] and what the model file itself credits (whitespace folded), if anything.
+fn credits(model: Node, source: &str) -> String {
+    let own = child(model, "credits")
+        .map(|c| text(c).split_whitespace().collect::<Vec<_>>().join(" "))
+        .filter(|c| !c.is_empty());
+    match own {
+        Some(c) => format!("{CREDITS} Credits in {source}: {c}"),
+        None => format!("{CREDITS} {source} gives no credits of its own."),
+    }
+}
 
 /// Reads `path` and extracts leg `side` ("r" or "l").
 pub fn import_file(path: &Path, side: &str) -> Result<Model, String> {
@@ -76,7 +89,7 @@ pub fn import_str(text: &str, side: &str, source: &str) -> Result<Model, String>
         name: format!("{}_{side}", model.attribute("name").unwrap_or("model")),
         side: side.into(),
         source: source.into(),
-        credits: CREDITS.into(),
+        credits: credits(model, source),
         gravity: match child(model, "gravity") {
             Some(g) => vec3(g, "Model gravity")?,
             None => [0.0, -9.80665, 0.0],

@@ -113,3 +113,60 @@ def test_outputs_are_the_public_interface(md):
     assert {n.split(".")[1] for n in arms} == set(MUSCLES)
     muscles = {n.split(".")[1] for n in outputs if n.startswith("muscle.")}
     assert muscles == set(MUSCLES)
+
+
+def test_documentation_licences_and_attribution_are_in_the_fmu(fmu_path, md):
+    """An engineer who receives only the .fmu can read what every variable means, under which
+    licences the software and the model data are, and whom to credit."""
+    with zipfile.ZipFile(fmu_path) as z:
+        names = set(z.namelist())
+        for f in ["index.html", "_main.html", "LICENSE-MIT.txt", "LICENSE-APACHE.txt",
+                  "ATTRIBUTION.txt"]:
+            assert f"documentation/{f}" in names, sorted(names)
+        html = z.read("documentation/index.html").decode()
+        mit = z.read("documentation/LICENSE-MIT.txt").decode()
+        apache = z.read("documentation/LICENSE-APACHE.txt").decode()
+        attribution = z.read("documentation/ATTRIBUTION.txt").decode()
+        model = z.read("resources/gait2392_r.json").decode()
+    root = Path(__file__).resolve().parents[2]
+    assert mit == (root / "LICENSE-MIT").read_text()
+    assert apache == (root / "LICENSE-APACHE").read_text()
+    assert "Apache License" in apache and "Version 2.0" in apache
+    # Every variable is named in the documentation, with its description.
+    for v in md.modelVariables:
+        assert f"<code>{v.name}</code>" in html, v.name
+    assert "criterion" in html and "capacity_mode" in html
+    # The model data's licence and credit: in the attribution, the page, the data's own
+    # header and the modelDescription.
+    for text in (attribution, html, model):
+        assert "CC BY 3.0" in text and "Delp" in text, text[:300]
+    assert "MIT" in md.license and "Apache-2.0" in md.license and "CC BY 3.0" in md.license
+    assert "CC BY 3.0" in md.copyright and md.author
+
+
+def test_description_names_what_the_fmu_computes(md):
+    d = md.description
+    for what in ["inverse-dynamics", "moment arms", "muscle forces", "static optimisation",
+                 "joint reaction", "maximal joint torques", "foot forces", "fatigue",
+                 "right leg", "43 muscles", "3DGaitModel2392_r"]:
+        assert what in d, (what, d)
+
+
+def test_angles_display_in_degrees(md):
+    units = {u.name: u for u in md.unitDefinitions}
+    for unit, display in [("rad", "deg"), ("rad/s", "deg/s"), ("rad/s2", "deg/s2")]:
+        du = {d.name: d for d in units[unit].displayUnits}
+        assert display in du, (unit, list(du))
+        assert abs(du[display].factor - 180.0 / 3.141592653589793) < 1e-12
+    by_name = {v.name: v for v in md.modelVariables}
+    assert by_name["q.knee_angle_r"].displayUnit == "deg"
+    assert by_name["qd.hip_flexion_r"].displayUnit == "deg/s"
+    assert by_name["qdd.ankle_angle_r"].displayUnit == "deg/s2"
+    assert by_name["tau.knee_angle_r"].displayUnit is None  # N.m stays as it is
+
+
+def test_version_follows_the_crate(md):
+    root = Path(__file__).resolve().parents[2]
+    cargo = (root / "Cargo.toml").read_text()
+    version = cargo.split("[workspace.package]", 1)[1].split('version = "', 1)[1].split('"', 1)[0]
+    assert md.version == version

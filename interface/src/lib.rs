@@ -1,5 +1,6 @@
-//! myofmu's FMI interface: the variable table, the modelDescription.xml and the GUID, all
-//! built from the model data alone, and the few facts of the model they show.
+//! myofmu's FMI interface: the variable table, the modelDescription.xml, the GUID and the
+//! FMU's `documentation/` pages, all built from the model data alone, and the few facts of
+//! the model they show.
 //!
 //! A crate of its own so that there is one copy: build.rs (a build-dependency) writes the XML
 //! that goes into the FMU with it, and the library (`myofmu::fmu::interface` re-exports it)

@@ -151,3 +151,61 @@ fn warning_and_logged_steps_allocate_nothing() {
         assert_eq!(n, 0, "{n} allocations in 20 steps that warned or logged");
     }
 }
+
+/// Every configuration but criterion 4 (Clarabel, which allocates; issue 18 replaces it)
+/// steps without allocating: criteria 1-3, 5, 6 x rigid and compliant tendon x both capacity
+/// modes, with the estimated derivatives in half of them.
+#[test]
+fn every_configuration_steps_without_allocating() {
+    let outs = output_vrs();
+    let mut values = vec![0.0; outs.len()];
+    for criterion in [1, 2, 3, 5, 6] {
+        for tendon in [0, 1] {
+            for mode in [0, 1] {
+                let f = Fmu::new("alloc-config");
+                let d = (criterion + tendon + mode) % 2;
+                assert_eq!(
+                    f.set_integer(
+                        &[
+                            vr("criterion"),
+                            vr("tendon"),
+                            vr("capacity_mode"),
+                            vr("derivatives")
+                        ],
+                        &[criterion, tendon, mode, d]
+                    ),
+                    OK
+                );
+                f.init(0.0);
+                let steps: Vec<_> = (0..12)
+                    .map(|k| (k as f64 * 0.01, inputs_at(k as f64 * 0.01)))
+                    .collect();
+                // The first step sizes what grows once (warm starts, bases).
+                let (vrs, vals) = &steps[0].1;
+                assert_eq!(f.set_real(vrs, vals), OK);
+                // A capacity LP without solution warns (and allocates nothing for it).
+                let stepped = |s| s == OK || s == WARNING;
+                assert!(stepped(f.do_step(0.0, 0.01)), "{:?}", f.messages().last());
+                let before = allocations();
+                for (t, (vrs, vals)) in &steps[1..] {
+                    assert_eq!(f.set_real(vrs, vals), OK);
+                    assert!(stepped(f.do_step(*t, 0.01)), "{:?}", f.messages().last());
+                    let s = unsafe {
+                        myofmu::fmi::exports::fmi2GetReal(
+                            f.c,
+                            outs.as_ptr(),
+                            outs.len(),
+                            values.as_mut_ptr(),
+                        )
+                    };
+                    assert_eq!(s, OK);
+                }
+                let n = allocations() - before;
+                assert_eq!(
+                    n, 0,
+                    "criterion {criterion}, tendon {tendon}, capacity_mode {mode}, derivatives {d}: {n} allocations in 11 steps"
+                );
+            }
+        }
+    }
+}

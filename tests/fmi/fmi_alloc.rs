@@ -6,6 +6,14 @@ use crate::support::alloc_counter;
 use alloc_counter::allocations;
 use fmi_support::*;
 
+/// fmi2GetReal of `outs` into `values` (preallocated), through the C entry point.
+fn read_outputs(f: &Fmu, outs: &[u32], values: &mut [f64]) {
+    let s = unsafe {
+        myofmu::fmi::exports::fmi2GetReal(f.c, outs.as_ptr(), outs.len(), values.as_mut_ptr())
+    };
+    assert_eq!(s, OK);
+}
+
 #[test]
 fn stepping_allocates_nothing() {
     for d in [0, 1] {
@@ -21,15 +29,7 @@ fn stepping_allocates_nothing() {
         for (t, (vrs, vals)) in &steps {
             assert_eq!(f.set_real(vrs, vals), OK);
             assert_eq!(f.do_step(*t, 0.01), OK);
-            let s = unsafe {
-                myofmu::fmi::exports::fmi2GetReal(
-                    f.c,
-                    outs.as_ptr(),
-                    outs.len(),
-                    values.as_mut_ptr(),
-                )
-            };
-            assert_eq!(s, OK);
+            read_outputs(&f, &outs, &mut values);
         }
         let n = allocations() - before;
         assert_eq!(n, 0, "derivatives = {d}: {n} allocations in 20 steps");
@@ -55,15 +55,7 @@ fn stepping_with_fatigue_and_capacity_allocates_nothing() {
         for k in 0..20 {
             assert_eq!(f.set_real(&exert, &[1.0]), OK);
             assert_eq!(f.do_step(k as f64 * 0.1, 0.1), OK, "{:?}", f.messages());
-            let s = unsafe {
-                myofmu::fmi::exports::fmi2GetReal(
-                    f.c,
-                    outs.as_ptr(),
-                    outs.len(),
-                    values.as_mut_ptr(),
-                )
-            };
-            assert_eq!(s, OK);
+            read_outputs(&f, &outs, &mut values);
         }
         let n = allocations() - before;
         assert_eq!(
@@ -190,15 +182,7 @@ fn every_configuration_steps_without_allocating() {
                 for (t, (vrs, vals)) in &steps[1..] {
                     assert_eq!(f.set_real(vrs, vals), OK);
                     assert!(stepped(f.do_step(*t, 0.01)), "{:?}", f.messages().last());
-                    let s = unsafe {
-                        myofmu::fmi::exports::fmi2GetReal(
-                            f.c,
-                            outs.as_ptr(),
-                            outs.len(),
-                            values.as_mut_ptr(),
-                        )
-                    };
-                    assert_eq!(s, OK);
+                    read_outputs(&f, &outs, &mut values);
                 }
                 let n = allocations() - before;
                 assert_eq!(

@@ -46,14 +46,9 @@ fn posture(s: &mut Setup, leg: &[f64], speed: &[f64]) -> (Vec<f64>, Vec<f64>) {
 
 #[test]
 fn static_bounds_and_max_torques_match_opensim() {
-    let (Some(tp), Some(bp)) = (
-        common::reference("geometry/gait2392_max_torque.csv"),
-        common::reference("geometry/gait2392_muscle_bounds.csv"),
-    ) else {
+    let Some((torques, bounds)) = common::opensim_static_capacity() else {
         return;
     };
-    let torques = common::read_csv(&tp);
-    let bounds = common::read_csv(&bp);
     let mut s = setup();
     let settings = CapacitySettings::new(&s.model);
     let inputs = CapacityInputs::new(&s.model);

@@ -87,14 +87,9 @@ fn fmax(f: &Fmu, names: &[String]) -> Vec<f64> {
 /// every step gives the bounds of the first bit for bit.
 #[test]
 fn held_still_bounds_and_capacity_stay_opensims_at_every_step() {
-    let (Some(tp), Some(bp)) = (
-        common::reference("geometry/gait2392_max_torque.csv"),
-        common::reference("geometry/gait2392_muscle_bounds.csv"),
-    ) else {
+    let Some((torques, bounds)) = common::opensim_static_capacity() else {
         return;
     };
-    let torques = common::read_csv(&tp);
-    let bounds = common::read_csv(&bp);
     let names = muscle_names();
     let (mut worst_f, mut worst_t, mut checked) = (0.0f64, 0.0f64, 0);
     for k in 0..torques.rows.len() {

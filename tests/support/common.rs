@@ -38,6 +38,15 @@ pub fn skipped(why: &str) {
     }
 }
 
+/// OpenSim's static maxima at the sampled postures and its muscle force bounds there
+/// (`geometry/gait2392_max_torque.csv`, `geometry/gait2392_muscle_bounds.csv`), or None (with
+/// a counted skip) when ../shared is absent.
+pub fn opensim_static_capacity() -> Option<(Table, Table)> {
+    let tp = reference("geometry/gait2392_max_torque.csv")?;
+    let bp = reference("geometry/gait2392_muscle_bounds.csv")?;
+    Some((read_csv(&tp), read_csv(&bp)))
+}
+
 pub fn data(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("data")

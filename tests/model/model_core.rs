@@ -319,3 +319,61 @@ fn cli_import_round_trips_and_fails_with_exit_code_2() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("bad.osim"));
 }
+
+/// What the fuzz targets found, as fixed cases (the default fuzz budget does not reach them):
+/// model data with a non-finite or absurd number is refused with a message naming where,
+/// before anything evaluates it to NaN.
+#[test]
+fn absurd_model_data_is_refused_naming_it() {
+    let text = std::fs::read_to_string(common::data("gait2392_r.json")).unwrap();
+    let good: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert!(Model::from_json(&text).is_ok());
+    let refused = |pointer: &str, v: serde_json::Value| {
+        let mut m = good.clone();
+        *m.pointer_mut(pointer)
+            .unwrap_or_else(|| panic!("{pointer}")) = v;
+        Model::from_json(&m.to_string())
+            .err()
+            .unwrap_or_else(|| panic!("{pointer} accepted"))
+    };
+    let name = good["muscles"][5]["name"].as_str().unwrap().to_string();
+    let e = refused("/muscles/5/path/0/location/0", serde_json::json!(-1e300));
+    assert!(e.contains(&name) && e.contains("path point"), "{e}");
+    let e = refused("/muscles/5/path/0/location/0", serde_json::json!(500.0));
+    assert!(e.contains(&name) && e.contains("100 m"), "{e}");
+    let e = refused(
+        "/muscles/5/params/optimal_fiber_length",
+        serde_json::json!(0.0),
+    );
+    assert!(
+        e.contains(&name) && e.contains("optimal_fiber_length"),
+        "{e}"
+    );
+    let e = refused("/muscles/5/params/Flen", serde_json::json!(1.0));
+    assert!(e.contains("Flen"), "{e}");
+    let e = refused("/joints/1/axes/3/function/value", serde_json::json!(1e300));
+    assert!(e.contains("joint"), "{e}");
+    let e = refused("/bodies/2/mass", serde_json::json!(-1.0));
+    assert!(e.contains("negative mass"), "{e}");
+}
+
+/// And the importer refuses `nan` / `inf` in an `.osim` number (Rust's parser takes them).
+#[test]
+fn non_finite_osim_numbers_are_refused_naming_the_element() {
+    let Some(path) = common::reference("models/gait2392_thelen2003muscle.osim") else {
+        return;
+    };
+    let text = std::fs::read_to_string(path).unwrap();
+    let good = osim::import_str(&text, "r", "gait2392.osim");
+    assert!(good.is_ok(), "{:?}", good.err());
+    // The first muscle (glut_med1_r) gets a second, non-finite token: parsing stops there.
+    for junk in ["nan", "inf", "-infinity"] {
+        let bad = text.replacen(
+            "<optimal_fiber_length>",
+            &format!("<optimal_fiber_length>{junk} "),
+            1,
+        );
+        let e = osim::import_str(&bad, "r", "gait2392.osim").unwrap_err();
+        assert!(e.contains("not a finite number"), "{junk}: {e}");
+    }
+}

@@ -202,7 +202,7 @@ fn main() {
                     li.qdd.copy_from_slice(qdd);
                     let s0 = Instant::now();
                     leg.evaluate(t, &li, &params, &mut mem, &mut out).unwrap();
-                    leg.commit(t, 1e-3, &li, &out, &mut mem).unwrap();
+                    leg.commit(t, 1e-3, &li, &params, &out, &mut mem).unwrap();
                     times.push(s0.elapsed().as_secs_f64());
                     black_box(&out);
                 }

@@ -208,6 +208,28 @@ pub enum Role {
     WarningStatus,
     RecoveryRate(usize),
     RestMultiplier(usize),
+    /// Task-space motion (the pedal in the loop): where the posture comes from, the foot's
+    /// target (components 0..3), and the posture used.
+    MotionInput,
+    ContactPosition(usize),
+    ContactVelocity(usize),
+    ContactAcceleration(usize),
+    ContactPitch,
+    ContactPitchRate,
+    ContactPitchAcceleration,
+    LegQ(usize),
+    LegQd(usize),
+    LegQdd(usize),
+    ContactPositionError,
+    ContactPitchError,
+    OutOfReach,
+    /// The seat under the thigh: parameters (point on the femur, normal in ground, largest
+    /// force) and outputs (push along the normal, force vector).
+    SeatPoint(usize),
+    SeatNormal(usize),
+    SeatMaxForce,
+    SeatForce,
+    SeatForceVector(usize),
 }
 
 /// Names of the muscle groups of the `strength_scale.<group>` parameters, in the order of
@@ -220,6 +242,12 @@ pub fn muscle_groups() -> impl Iterator<Item = &'static str> {
 /// ball of the foot, below the gait2392 mtp joint centre (0.1788, -0.002, 0.00108 in calcn_r)
 /// by 2.3 cm, about the depth of the sole under the metatarsal heads.
 pub const FOOT_POINT_R: [f64; 3] = [0.1788, -0.025, 0.00108];
+
+/// Default point of the seat's push on the thigh, femur frame of a right leg (m): under the
+/// middle of the thigh (half of gait2392's 0.40 m femur below the hip centre), 8 cm behind the
+/// femur axis, about the depth of the back of the thigh; on the leg's midline (z = 0), so the
+/// same for a left leg.
+pub const SEAT_POINT_R: [f64; 3] = [-0.08, -0.20, 0.0];
 
 /// [`FOOT_POINT_R`] for a leg of this side (`"r"` or `"l"`): z changes sign for a left leg.
 pub fn default_foot_point(side: &str) -> [f64; 3] {
@@ -242,6 +270,9 @@ struct Deps {
     derivatives: bool,
     /// The capacity task inputs (`task.hip_axis`, ratios, foot direction).
     task: bool,
+    /// The foot-contact target (`contact.*` inputs): everything the posture decides, since
+    /// under motion_input = 1 the posture comes from them.
+    contact: bool,
 }
 
 impl Role {
@@ -255,6 +286,7 @@ impl Role {
             foot: false,
             derivatives: false,
             task: false,
+            contact: false,
         };
         let all = Deps {
             leg_q: true,
@@ -264,20 +296,35 @@ impl Role {
             foot: true,
             derivatives: true,
             task: false,
+            contact: true,
+        };
+        // Under motion_input = 1 the leg posture follows the pelvis and the contact target.
+        let posture = Deps {
+            leg_q: true,
+            pelvis: true,
+            contact: true,
+            ..none
         };
         match self {
-            // A path moves rigidly with the pelvis: its length ignores the pelvis coordinates.
-            Role::Length(_) | Role::MomentArm { .. } => Some(Deps {
-                leg_q: true,
-                ..none
-            }),
+            // A path moves rigidly with the pelvis: its length ignores the pelvis coordinates
+            // (under motion_input = 0; under 1 the pelvis moves the solved posture).
+            Role::Length(_) | Role::MomentArm { .. } => Some(posture),
             // With derivatives = 1 the speed comes from q alone, still within these.
             Role::Speed(_) => Some(Deps {
-                leg_q: true,
                 leg_qd: true,
                 derivatives: true,
-                ..none
+                ..posture
             }),
+            Role::LegQ(_)
+            | Role::ContactPositionError
+            | Role::ContactPitchError
+            | Role::OutOfReach => Some(posture),
+            Role::LegQd(_) => Some(Deps {
+                leg_qd: true,
+                derivatives: true,
+                ..posture
+            }),
+            Role::LegQdd(_) => Some(Deps { foot: false, ..all }),
             Role::Tau(_)
             | Role::Force(_)
             | Role::Activation(_)
@@ -297,6 +344,7 @@ impl Role {
             | Role::FootMaxAcceleration
             | Role::FootSingular
             | Role::CapacityFeasible => Some(Deps { task: true, ..all }),
+            Role::SeatForce | Role::SeatForceVector(_) => Some(all),
             // Fatigue is a state: it changes across fmi2DoStep, not with this step's inputs.
             Role::Fatigue(_) | Role::Ph(_) => Some(none),
             _ => None,
@@ -549,7 +597,146 @@ pub fn variables(spec: &Spec) -> Vec<Variable> {
         1.0,
         WARNING_STATUS_DESCRIPTION,
     );
+    motion_variables(&mut t, spec);
+    seat_variables(&mut t, spec);
     t.0
+}
+
+pub const MOTION_INPUT_DESCRIPTION: &str = "Where the leg posture comes from. 0: every coordinate from the q.*, qd.*, qdd.* inputs. 1: foot contact (a pedal or a footrest): the pelvis (the seat) and hip_rotation, subtalar_angle, mtp_angle from their q.*, qd.*, qdd.* inputs; hip flexion, hip adduction, knee and ankle solved every step so that the foot point task.foot_point (calcn frame) is at contact.position and the foot at contact.pitch, with speeds and accelerations exactly from contact.velocity, contact.acceleration, contact.pitch_rate and contact.pitch_acceleration (q' = J^-1 p', q'' = J^-1 (p'' - J' q')). Newton on the forward kinematics, warm-started from the last step, knee flexed (knee_angle <= 0) and every coordinate within its model range; a target out of reach gets the closest posture, contact.out_of_reach = true and one warning. The qd.*, qdd.* inputs of the solved coordinates are ignored; with derivatives = 1 speeds and accelerations are estimated from the solved posture instead. leg.q.*, leg.qd.*, leg.qdd.* show what was used";
+
+pub const SEAT_DESCRIPTION: &str = "Largest push of the seat under the thigh (N); 0: no seat \
+(the default, as for walking). The seat pushes the femur at seat.point along seat.normal, never \
+pulls; the static optimisation chooses its force with the muscle forces, the seat's full use \
+priced at 1% of a muscle at full activation, so the seat carries what a resting thigh needs \
+before any muscle does. The seat force enters the joint reactions and, as a load the muscles \
+need not produce, the capacity LPs";
+
+/// The seat under the thigh: where and how it pushes, and its force.
+fn seat_variables(t: &mut Table, spec: &Spec) {
+    let axis = ["x", "y", "z"];
+    let femur = format!("femur_{}", spec.side);
+    for (k, a) in axis.iter().enumerate() {
+        real_param(t, &format!("seat.point.{a}"), Role::SeatPoint(k), SEAT_POINT_R[k], -1.0, 1.0, "m",
+            &format!("Point of {femur} the seat pushes, {femur} frame, {a} component (m); default under the middle of the thigh"));
+    }
+    for (k, a) in axis.iter().enumerate() {
+        real_param(t, &format!("seat.normal.{a}"), Role::SeatNormal(k), if k == 1 { 1.0 } else { 0.0 }, -1.0, 1.0, "1",
+            &format!("Direction the seat pushes, ground frame, {a} component (normalised when used; default up)"));
+    }
+    real_param(
+        t,
+        "seat.max_force",
+        Role::SeatMaxForce,
+        0.0,
+        0.0,
+        1e4,
+        "N",
+        SEAT_DESCRIPTION,
+    );
+    t.output(
+        "seat.normal_force".into(),
+        Role::SeatForce,
+        bounds::FORCE,
+        "N",
+        "Push of the seat on the thigh along seat.normal (N, >= 0)".into(),
+    )
+    .min = 0.0;
+    for (k, a) in axis.iter().enumerate() {
+        t.output(
+            format!("seat.force.{a}"),
+            Role::SeatForceVector(k),
+            bounds::FORCE,
+            "N",
+            format!("Force of the seat on {femur}, ground frame, {a} component (N)"),
+        );
+    }
+}
+
+/// Task-space motion: the foot-contact target and the posture the step used.
+fn motion_variables(t: &mut Table, spec: &Spec) {
+    let axis = ["x", "y", "z"];
+    int_param(
+        t,
+        "motion_input",
+        Role::MotionInput,
+        0.0,
+        0.0,
+        1.0,
+        MOTION_INPUT_DESCRIPTION,
+    );
+    let foot = format!("calcn_{}", spec.side);
+    for (k, a) in axis.iter().enumerate() {
+        t.input(format!("contact.position.{a}"), Role::ContactPosition(k), 0.0, bounds::POINT, "m",
+            format!("motion_input = 1: target of the foot point task.foot_point (on {foot}) in ground, {a} component (m)"));
+    }
+    for (k, a) in axis.iter().enumerate() {
+        t.input(format!("contact.velocity.{a}"), Role::ContactVelocity(k), 0.0, bounds::LINEAR_SPEED, "m/s",
+            format!("motion_input = 1: velocity of the contact target, ground frame, {a} component (m/s)"));
+    }
+    for (k, a) in axis.iter().enumerate() {
+        t.input(format!("contact.acceleration.{a}"), Role::ContactAcceleration(k), 0.0, bounds::LINEAR_ACCELERATION, "m/s2",
+            format!("motion_input = 1: acceleration of the contact target, ground frame, {a} component (m/s2)"));
+    }
+    t.input("contact.pitch".into(), Role::ContactPitch, 0.0, bounds::PELVIS_ANGLE, "rad",
+        format!("motion_input = 1: foot pitch, the angle of the {foot} x axis above the horizontal in the vertical plane through the pelvis x axis (rad; toes up positive)"));
+    t.input(
+        "contact.pitch_rate".into(),
+        Role::ContactPitchRate,
+        0.0,
+        bounds::ANGULAR_SPEED,
+        "rad/s",
+        "motion_input = 1: rate of contact.pitch (rad/s)".into(),
+    );
+    t.input(
+        "contact.pitch_acceleration".into(),
+        Role::ContactPitchAcceleration,
+        0.0,
+        bounds::ANGULAR_ACCELERATION,
+        "rad/s2",
+        "motion_input = 1: acceleration of contact.pitch (rad/s2)".into(),
+    );
+    let leg = &spec.coordinates[PELVIS_DOF..];
+    for (l, c) in leg.iter().enumerate() {
+        t.output(
+            format!("leg.q.{}", c.name),
+            Role::LegQ(l),
+            bounds::LEG_ANGLE,
+            "rad",
+            format!(
+                "Coordinate {} the step used (rad): the q input, or solved under motion_input = 1",
+                c.name
+            ),
+        );
+    }
+    for (l, c) in leg.iter().enumerate() {
+        t.output(
+            format!("leg.qd.{}", c.name),
+            Role::LegQd(l),
+            bounds::ANGULAR_SPEED,
+            "rad/s",
+            format!(
+                "Speed of {} the step used (rad/s): input, solved or estimated (derivatives = 1)",
+                c.name
+            ),
+        );
+    }
+    for (l, c) in leg.iter().enumerate() {
+        t.output(format!("leg.qdd.{}", c.name), Role::LegQdd(l), bounds::ANGULAR_ACCELERATION, "rad/s2",
+            format!("Acceleration of {} the step used (rad/s2): input, solved or estimated (derivatives = 1)", c.name));
+    }
+    t.output("contact.position_error".into(), Role::ContactPositionError, bounds::POINT, "m",
+        "motion_input = 1: distance of the foot point from contact.position at the posture used (m); 0 under motion_input = 0".into())
+        .min = 0.0;
+    t.output(
+        "contact.pitch_error".into(),
+        Role::ContactPitchError,
+        bounds::PELVIS_ANGLE,
+        "rad",
+        "motion_input = 1: |foot pitch - contact.pitch| at the posture used (rad)".into(),
+    )
+    .min = 0.0;
+    bool_output(t, "contact.out_of_reach", Role::OutOfReach,
+        "motion_input = 1: the contact target cannot be reached with the knee flexed and every coordinate in its range; the posture is the closest one (point and pitch errors above 1e-10)");
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -1213,6 +1400,12 @@ fn model_description_with_guid(spec: &Spec, guid: &str) -> String {
             | Role::TaskTorqueRatio(_)
             | Role::TaskQddRatio(_)
             | Role::TaskFootDirection(_) => d.task,
+            Role::ContactPosition(_)
+            | Role::ContactVelocity(_)
+            | Role::ContactAcceleration(_)
+            | Role::ContactPitch
+            | Role::ContactPitchRate
+            | Role::ContactPitchAcceleration => d.contact,
             _ => false,
         });
         ids.iter()

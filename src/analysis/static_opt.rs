@@ -21,7 +21,18 @@
 //! Reserves: one ideal actuator per leg coordinate with optimal torque `reserve_torque`,
 //! priced like the most expensive muscle at full activation, so they only carry what the
 //! muscles cannot.
+//!
+//! A support (the seat under the thigh) is one more variable: a pushing-only force of up to
+//! `support_max` newtons whose generalized force per newton is `support_column` (set by the
+//! caller for the step). Its variable is the fraction of `support_max` it uses, priced at
+//! [`SUPPORT_PRICE`] of a reserve (of a muscle at full activation, or of the most expensive one
+//! at full force): a passive structure carries what it can before any muscle does, and it
+//! cannot push harder than the task needs without muscles pulling against it, which costs
+//! more. Criterion 4 leaves it out of the max.
 use crate::model::{Model, MuscleModels, Workspace};
+
+/// Price of the support at full use relative to a muscle at full activation (see above).
+pub const SUPPORT_PRICE: f64 = 1e-2;
 use crate::muscle::curves::activation_rate;
 use crate::muscle::thelen::{FiberVelocity, Thelen};
 use crate::solver::lp::minimise_max_ratio;
@@ -132,6 +143,12 @@ pub struct StaticOptimization {
     /// (Komura eq. 45). Passive and tendon forces keep `strength`. Default 1; the caller sets
     /// it before [`StaticOptimization::solve`].
     pub active_scale: Vec<f64>,
+    /// The support: generalized force per newton at each leg coordinate, and its largest
+    /// force (N; 0: no support). Set by the caller before [`StaticOptimization::solve`].
+    pub support_column: Vec<f64>,
+    pub support_max: f64,
+    /// The support's force this step (N, pushing).
+    pub support_force: f64,
     /// Results.
     pub force: Vec<f64>,
     pub activation: Vec<f64>,
@@ -163,7 +180,8 @@ impl StaticOptimization {
         let nm = model.muscles.len();
         assert_eq!(muscles.len(), nm, "one muscle model per muscle");
         let m = model.n_leg();
-        let n = nm + m;
+        // Muscles, one reserve per leg coordinate, the support.
+        let n = nm + m + 1;
         StaticOptimization {
             muscles,
             solver: DualSolver::new(n, m, Settings::default()).expect("default settings are valid"),
@@ -176,6 +194,9 @@ impl StaticOptimization {
             f0: vec![0.0; nm],
             s: vec![0.0; nm],
             active_scale: vec![1.0; nm],
+            support_column: vec![0.0; m],
+            support_max: 0.0,
+            support_force: 0.0,
             force: vec![0.0; nm],
             activation: vec![0.0; nm],
             fiber_length: vec![0.0; nm],
@@ -235,7 +256,7 @@ impl StaticOptimization {
     ) -> Status {
         let nm = self.muscles.len();
         let m = model.n_leg();
-        let n = nm + m;
+        let n = nm + m + 1;
         self.bounds(ws, settings, strength);
         let crit = settings.criterion;
         let on_act = crit.on_activation();
@@ -297,6 +318,20 @@ impl StaticOptimization {
             // isometric force (a smaller scale makes Clarabel fail on large demands).
             self.scale[j] = 1.0;
         }
+        let j = nm + m;
+        let has_support = self.support_max > 0.0 && self.support_max.is_finite();
+        let col = &mut self.a[j * m..(j + 1) * m];
+        for (v, g) in col.iter_mut().zip(&self.support_column) {
+            *v = if has_support {
+                g * self.support_max
+            } else {
+                0.0
+            };
+        }
+        self.lower[j] = 0.0;
+        self.upper[j] = if has_support { 1.0 } else { 0.0 };
+        self.weights[j] = SUPPORT_PRICE * wres;
+        self.scale[j] = f64::INFINITY;
         let prob = Problem::new(m, n, &self.a, &self.b, &self.lower, &self.upper);
         let status;
         let x: &[f64] = if crit == Criterion::MinMax {
@@ -344,6 +379,11 @@ impl StaticOptimization {
                 }
             };
         }
+        self.support_force = if has_support {
+            x[nm + m].max(0.0) * self.support_max
+        } else {
+            0.0
+        };
         for c in 0..m {
             self.reserve[c] = x[nm + c] * settings.reserve_torque;
             if self.reserve[c].abs() >= settings.reserve_tolerance {
@@ -357,7 +397,7 @@ impl StaticOptimization {
     /// kernel against an independent solver.
     pub fn last_problem(&self, model: &Model) -> (Problem<'_>, &[f64]) {
         let m = model.n_leg();
-        let n = self.muscles.len() + m;
+        let n = self.muscles.len() + m + 1;
         (
             Problem::new(m, n, &self.a, &self.b, &self.lower, &self.upper),
             &self.weights,
@@ -365,7 +405,7 @@ impl StaticOptimization {
     }
 
     /// The last solution in the solver's variables (activations or forces, then reserves
-    /// over `reserve_torque`).
+    /// over `reserve_torque`, then the support's fraction of `support_max`).
     pub fn last_x(&self) -> &[f64] {
         self.solver.x()
     }
@@ -376,7 +416,8 @@ impl StaticOptimization {
         self.solver.lambda()
     }
 
-    pub fn set_warm_start(&mut self, n: usize, lambda: &[f64]) -> Result<(), &'static str> {
+    pub fn set_warm_start(&mut self, lambda: &[f64]) -> Result<(), &'static str> {
+        let n = self.a.len() / lambda.len().max(1);
         self.solver.set_lambda(n, lambda)
     }
 }

@@ -5,7 +5,8 @@
 
 // Loops index several parallel arrays at once; ranges read clearer here.
 #![allow(clippy::needless_range_loop)]
-use crate::model::{Model, Workspace, PELVIS_DOF};
+pub use crate::model::kinematics::point_jacobian;
+use crate::model::{Model, Workspace};
 use nalgebra::{Matrix3, Vector3};
 
 /// Most leg coordinates the capacity code takes (the Delp leg has seven).
@@ -16,33 +17,6 @@ pub type MassMatrix = [f64; MAX_LEG * MAX_LEG];
 
 fn v3(a: &[f64; 3]) -> Vector3<f64> {
     Vector3::new(a[0], a[1], a[2])
-}
-
-/// Linear and angular partial velocities (ground) of a point fixed on `body`, currently at
-/// `p` (ground), with respect to each leg coordinate's speed: the walk up the chain to the
-/// pelvis that `path.rs` uses for path points.
-pub fn point_jacobian(
-    model: &Model,
-    ws: &Workspace,
-    body: usize,
-    p: &Vector3<f64>,
-    jv: &mut [Vector3<f64>; MAX_LEG],
-    jw: &mut [Vector3<f64>; MAX_LEG],
-) {
-    jv.iter_mut().for_each(|v| *v = Vector3::zeros());
-    jw.iter_mut().for_each(|v| *v = Vector3::zeros());
-    let mut j = Some(body);
-    while let Some(ji) = j.filter(|&ji| ji > 0) {
-        let js = &ws.joints[ji];
-        for k in 0..js.n {
-            if js.coord[k] >= PELVIS_DOF {
-                let c = js.coord[k] - PELVIS_DOF;
-                jv[c] += js.v[k] + js.w[k].cross(&(p - js.origin));
-                jw[c] += js.w[k];
-            }
-        }
-        j = model.joints[ji].parent;
-    }
 }
 
 /// Mass matrix of the leg coordinates with the pelvis held: `M_ab = Σ_bodies m J_vaᵀ J_vb +

@@ -249,6 +249,10 @@ pub struct CapacityWorkspace {
     /// Generalized forces without the external load (N m): `tau_id` plus the load mapped
     /// back through the foot Jacobian.
     pub tau_own: Vec<f64>,
+    /// Generalized force (N m) of supports other than the foot load, set by the caller for
+    /// the step (the seat under the thigh, as the static optimisation chose it): the muscles
+    /// need only `tau_id − support` in every LP. Zero by default.
+    pub support: [f64; MAX_LEG],
     chol: MassMatrix,
     /// `M⁻¹ R` per muscle (column-major `n_leg × n_muscles`).
     g: Vec<f64>,
@@ -348,6 +352,7 @@ impl Capacity {
             mass: [0.0; MAX_LEG * MAX_LEG],
             bias: vec![0.0; nl],
             tau_own: vec![0.0; nl],
+            support: [0.0; MAX_LEG],
             chol: [0.0; MAX_LEG * MAX_LEG],
             g: vec![0.0; nl * nm],
             bases: vec![Basis::new(nv); Slot::count(nl)],
@@ -411,6 +416,11 @@ impl Capacity {
         };
         let r = &ws.moment_arm;
         let qdd_leg = &qdd[PELVIS_DOF..];
+        // What the muscles must produce: inverse dynamics less the supports' share.
+        let mut tau = [0.0; MAX_LEG];
+        for k in 0..nl {
+            tau[k] = ws.tau[k] - cws.support[k];
+        }
         // Slots not solved this step (mode 0's closed forms) read `Unsolved`.
         cws.lp_info
             .iter_mut()
@@ -455,12 +465,12 @@ impl Capacity {
         mass_matrix(model, ws, &mut cws.mass);
         for k in 0..nl {
             let mq: f64 = (0..nl).map(|j| cws.mass[k * nl + j] * qdd_leg[j]).sum();
-            cws.bias[k] = ws.tau[k] - mq;
+            cws.bias[k] = tau[k] - mq;
         }
         let foot_st = &ws.bodies[self.foot];
         let mut jv = [Vector3::zeros(); MAX_LEG];
         let mut jw = [Vector3::zeros(); MAX_LEG];
-        cws.tau_own.copy_from_slice(&ws.tau);
+        cws.tau_own.copy_from_slice(&tau[..nl]);
         if *load != ExternalLoad::default() {
             let p = Vector3::from(load.point);
             point_jacobian(model, ws, self.foot, &p, &mut jv, &mut jw);
@@ -579,7 +589,7 @@ impl Capacity {
                 let mut m = 0;
                 for k in (0..nl).filter(|&k| k != c) {
                     rows[m] = k;
-                    cws.b[m] = ws.tau[k];
+                    cws.b[m] = tau[k];
                     m += 1;
                 }
                 for (sign, slot) in [(1.0, Slot::TauMax(c)), (-1.0, Slot::TauMin(c))] {
@@ -699,7 +709,7 @@ impl Capacity {
             let keep = settings.mode == CapacityMode::KeepTask;
             for k in 0..nl {
                 if keep && !hip_rows[..nh].contains(&k) {
-                    b[k] = ws.tau[k];
+                    b[k] = tau[k];
                 }
             }
             let rows: &[usize] = if keep { &all[..nl] } else { &hip_rows[..nh] };

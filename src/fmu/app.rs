@@ -37,7 +37,7 @@ pub struct State {
 /// little-endian, f64 as IEEE bit patterns, so a round trip is bit for bit). The glue's
 /// envelope (`fmi::fmustate`) adds a CRC-32 over all of it; what decodes is validated here.
 const STATE_MAGIC: &[u8; 8] = b"MYOFMUST";
-const STATE_VERSION: u32 = 6;
+const STATE_VERSION: u32 = 7;
 
 /// The Real inputs and parameters, role by role, as places in a [`State`]: one list for both
 /// directions of the value dispatch.
@@ -67,6 +67,15 @@ macro_rules! real_slots {
             Role::FatigueRate(m) => $($ref)+ p.three_compartment[m].fatigue_rate,
             Role::RecoveryRate(m) => $($ref)+ p.three_compartment[m].recovery_rate,
             Role::RestMultiplier(m) => $($ref)+ p.three_compartment[m].rest_multiplier,
+            Role::ContactPosition(k) => $($ref)+ i.contact.position[k],
+            Role::ContactVelocity(k) => $($ref)+ i.contact.velocity[k],
+            Role::ContactAcceleration(k) => $($ref)+ i.contact.acceleration[k],
+            Role::ContactPitch => $($ref)+ i.contact.pitch,
+            Role::ContactPitchRate => $($ref)+ i.contact.pitch_rate,
+            Role::ContactPitchAcceleration => $($ref)+ i.contact.pitch_acceleration,
+            Role::SeatPoint(k) => $($ref)+ p.seat.point[k],
+            Role::SeatNormal(k) => $($ref)+ p.seat.normal[k],
+            Role::SeatMaxForce => $($ref)+ p.seat.max_force,
             _ => return None,
         })
     }};
@@ -138,6 +147,13 @@ impl State {
             Role::FootMaxAcceleration => o.foot_max_acceleration,
             Role::Fatigue(m) => o.fatigue[m],
             Role::Ph(m) => o.ph[m],
+            Role::LegQ(l) => o.leg_q[l],
+            Role::LegQd(l) => o.leg_qd[l],
+            Role::LegQdd(l) => o.leg_qdd[l],
+            Role::ContactPositionError => o.contact_position_error,
+            Role::ContactPitchError => o.contact_pitch_error,
+            Role::SeatForce => o.seat_force,
+            Role::SeatForceVector(k) => o.seat_force_vector[k],
             r => return self.input_or_param(r),
         })
     }
@@ -157,6 +173,7 @@ impl State {
             Role::FatigueModel => p.fatigue_model as i32,
             Role::Exertion => p.exertion as i32,
             Role::WarningStatus => self.warnings_as_ok as i32,
+            Role::MotionInput => p.motion_input as i32,
             _ => return None,
         })
     }
@@ -171,6 +188,7 @@ impl State {
             Role::CapacityMode => p.capacity.mode = x.try_into()?,
             Role::FatigueModel => p.fatigue_model = x.try_into()?,
             Role::Exertion => p.exertion = x.try_into()?,
+            Role::MotionInput => p.motion_input = x.try_into()?,
             Role::WarningStatus => {
                 self.warnings_as_ok = match x {
                     0 => false,
@@ -188,6 +206,7 @@ impl State {
             Role::Feasible => self.outputs.feasible,
             Role::FootSingular => self.outputs.foot_singular,
             Role::CapacityFeasible => self.outputs.capacity_feasible,
+            Role::OutOfReach => self.outputs.out_of_reach,
             _ => return None,
         })
     }
@@ -399,7 +418,7 @@ impl Slave for LegApp {
         let st = &mut self.st;
         if let Err(e) = self
             .leg
-            .commit(t, h, &st.inputs, &st.outputs, &mut st.memory)
+            .commit(t, h, &st.inputs, &st.params, &st.outputs, &mut st.memory)
         {
             log.error(format_args!("fmi2DoStep: {e}"));
             return Status::Error;
@@ -663,6 +682,9 @@ impl LegApp {
                 i.capacity.torque_ratio.len(),
                 i.capacity.acceleration_ratio.len(),
                 i.exertion.len(),
+                o.leg_q.len(),
+                o.leg_qd.len(),
+                o.leg_qdd.len(),
                 p.strength.len(),
                 p.three_compartment.len(),
                 o.tau.len(),
@@ -806,6 +828,11 @@ mod tests {
         fill(&mut m.so_lambda, &mut next);
         m.so_warm = true;
         fill(&mut m.drive, &mut next);
+        fill(&mut m.contact_q, &mut next);
+        fill(&mut m.contact_qd, &mut next);
+        fill(&mut m.contact_qdd, &mut next);
+        m.contact_time = next();
+        m.contact_warm = true;
         let mut bytes = Vec::new();
         a.serialize_state(&s, &mut bytes);
         let mut t = a.new_state();

@@ -28,7 +28,7 @@ use crate::capacity::{
 use crate::fatigue::{
     DriveBasis, Fatigue, FatigueError, FatigueModel, MuscleGroup, ThreeCompartmentParams,
 };
-use crate::model::{ExternalLoad, Model, Workspace};
+use crate::model::{ContactTarget, ExternalLoad, FootContact, Model, Start, Workspace, PELVIS_DOF};
 use crate::solver::simplex::Basis;
 use crate::solver::Status as SolverStatus;
 pub use derivatives::{Derivatives, History};
@@ -55,6 +55,31 @@ impl TryFrom<i32> for Exertion {
     }
 }
 
+/// Where the leg's posture comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum MotionInput {
+    /// 0: every coordinate, speed and acceleration from `Inputs::q`, `qd`, `qdd`.
+    #[default]
+    Joints = 0,
+    /// 1: hip flexion, hip adduction, knee and ankle solved from `Inputs::contact` (the foot
+    /// point `CapacitySettings::foot_point` on its target, the foot at its pitch); the pelvis
+    /// and the other leg coordinates from the inputs (`crate::model::foot_contact`).
+    FootContact = 1,
+}
+
+impl TryFrom<i32> for MotionInput {
+    type Error = String;
+    fn try_from(v: i32) -> Result<Self, String> {
+        match v {
+            0 => Ok(MotionInput::Joints),
+            1 => Ok(MotionInput::FootContact),
+            _ => Err(format!(
+                "motion_input = {v}: 0 (joints) or 1 (foot contact)"
+            )),
+        }
+    }
+}
+
 /// What changes from instant to instant.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Inputs {
@@ -68,11 +93,35 @@ pub struct Inputs {
     pub capacity: CapacityInputs,
     /// Per leg coordinate: the effort of a maximal exertion (sign: direction).
     pub exertion: Vec<f64>,
+    /// The foot's target under `MotionInput::FootContact`.
+    pub contact: ContactTarget,
+}
+
+/// A seat under the thigh: a pushing-only force on the femur at `point` (femur frame, m)
+/// along `normal` (ground, normalised when used) of up to `max_force` newtons (0: no seat),
+/// chosen with the muscle forces by the static optimisation.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Seat {
+    pub point: [f64; 3],
+    pub normal: [f64; 3],
+    pub max_force: f64,
+}
+
+impl Default for Seat {
+    fn default() -> Self {
+        Seat {
+            point: myofmu_interface::SEAT_POINT_R,
+            normal: [0.0, 1.0, 0.0],
+            max_force: 0.0,
+        }
+    }
 }
 
 /// Fixed during a run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Params {
+    pub motion_input: MotionInput,
+    pub seat: Seat,
     pub derivatives: Derivatives,
     pub so: SoSettings,
     pub capacity: CapacitySettings,
@@ -89,6 +138,19 @@ pub struct Params {
 /// What one instant gives.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Outputs {
+    /// The leg coordinates, speeds and accelerations the step used (inputs, estimates or the
+    /// foot-contact solution).
+    pub leg_q: Vec<f64>,
+    pub leg_qd: Vec<f64>,
+    pub leg_qdd: Vec<f64>,
+    /// Foot contact: distance of the point from its target (m), pitch error (rad), and whether
+    /// the target was out of reach (the posture is then the closest one).
+    pub contact_position_error: f64,
+    pub contact_pitch_error: f64,
+    pub out_of_reach: bool,
+    /// The seat's push along its normal (N) and as a vector in ground.
+    pub seat_force: f64,
+    pub seat_force_vector: [f64; 3],
     /// Inverse dynamics per leg coordinate; geometry per muscle (moment arms muscle-major).
     pub tau: Vec<f64>,
     pub length: Vec<f64>,
@@ -140,6 +202,13 @@ pub struct Memory {
     /// step that follows it.
     pub fatigue_state: Vec<f64>,
     pub drive: Vec<f64>,
+    /// The leg coordinates, speeds and accelerations of the last committed step and its
+    /// time: the foot-contact solver's warm start (extrapolated to the new time).
+    pub contact_q: Vec<f64>,
+    pub contact_qd: Vec<f64>,
+    pub contact_qdd: Vec<f64>,
+    pub contact_time: f64,
+    pub contact_warm: bool,
 }
 
 /// Why an evaluation or a commit failed.
@@ -153,6 +222,8 @@ pub enum StepError {
     },
     /// The fatigue model refused the step.
     Fatigue { time: f64, error: FatigueError },
+    /// `MotionInput::FootContact` on a model without the coordinates or body it needs.
+    FootContact { time: f64, reason: String },
 }
 
 impl std::fmt::Display for StepError {
@@ -168,6 +239,7 @@ impl std::fmt::Display for StepError {
                 *criterion as i32
             ),
             StepError::Fatigue { time, error } => write!(f, "at time {time}: {error}"),
+            StepError::FootContact { time, reason } => write!(f, "at time {time}: {reason}"),
         }
     }
 }
@@ -181,6 +253,8 @@ pub struct Report {
     pub capacity_became_infeasible: bool,
     /// The foot force or acceleration LP became unbounded.
     pub foot_became_singular: bool,
+    /// The foot-contact target went out of reach.
+    pub became_out_of_reach: bool,
 }
 
 impl Report {
@@ -200,9 +274,14 @@ pub struct Leg {
     /// Per muscle: its group's index, and muscle × group strength of this step.
     group: Vec<usize>,
     strength_eff: Vec<f64>,
-    /// Estimated qd, qdd (`Derivatives::Estimated`).
-    est_qd: Vec<f64>,
-    est_qdd: Vec<f64>,
+    /// The foot-contact solver (or why this model has none).
+    contact: Result<FootContact, String>,
+    /// The femur the seat holds (`femur_<side>`), if the model has it.
+    femur: Option<usize>,
+    /// The coordinates, speeds and accelerations of this step (inputs, solved or estimated).
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
     fatigue_scratch: Vec<f64>,
 }
 
@@ -224,8 +303,11 @@ impl Leg {
             cap,
             group: (0..nm).map(|i| fatigue.group(i).index()).collect(),
             strength_eff: vec![1.0; nm],
-            est_qd: vec![0.0; nc],
-            est_qdd: vec![0.0; nc],
+            contact: FootContact::new(&model),
+            femur: model.body_index(&format!("femur_{}", model.side)),
+            q: vec![0.0; nc],
+            qd: vec![0.0; nc],
+            qdd: vec![0.0; nc],
             fatigue_scratch: vec![0.0; nm],
             fatigue,
             model,
@@ -251,6 +333,7 @@ impl Leg {
             load: ExternalLoad::default(),
             capacity,
             exertion: vec![0.0; self.model.n_leg()],
+            contact: ContactTarget::default(),
         }
     }
 
@@ -259,6 +342,8 @@ impl Leg {
     pub fn params(&self) -> Params {
         let nm = self.model.muscles.len();
         Params {
+            motion_input: MotionInput::Joints,
+            seat: Seat::default(),
             derivatives: Derivatives::Inputs,
             so: SoSettings::default(),
             capacity: CapacitySettings::new(&self.model),
@@ -278,6 +363,14 @@ impl Leg {
         let nm = self.model.muscles.len();
         let nj = self.model.joints.len() - 1;
         Outputs {
+            leg_q: vec![0.0; nl],
+            leg_qd: vec![0.0; nl],
+            leg_qdd: vec![0.0; nl],
+            contact_position_error: 0.0,
+            contact_pitch_error: 0.0,
+            out_of_reach: false,
+            seat_force: 0.0,
+            seat_force_vector: [0.0; 3],
             tau: vec![0.0; nl],
             length: vec![0.0; nm],
             speed: vec![0.0; nm],
@@ -317,6 +410,11 @@ impl Leg {
             cap_bases: self.cws.bases().to_vec(),
             fatigue_state: self.fatigue.state().to_vec(),
             drive: vec![0.0; nm],
+            contact_q: vec![0.0; self.model.n_leg()],
+            contact_qd: vec![0.0; self.model.n_leg()],
+            contact_qdd: vec![0.0; self.model.n_leg()],
+            contact_time: 0.0,
+            contact_warm: false,
         }
     }
 
@@ -367,8 +465,7 @@ impl Leg {
         }
         self.configure(params);
         // The solver continues from the multipliers it had when the memory was taken.
-        let n = self.model.muscles.len() + self.model.n_leg();
-        if !memory.so_warm || self.so.set_warm_start(n, &memory.so_lambda).is_err() {
+        if !memory.so_warm || self.so.set_warm_start(&memory.so_lambda).is_err() {
             self.so.reset();
         }
     }
@@ -385,6 +482,9 @@ impl Leg {
             || memory.so_lambda.len() != nl
             || memory.cap_bases.len() != self.cws.bases().len()
             || memory.drive.len() != nm
+            || memory.contact_q.len() != nl
+            || memory.contact_qd.len() != nl
+            || memory.contact_qdd.len() != nl
         {
             return Err("memory does not fit this model".into());
         }
@@ -405,17 +505,10 @@ impl Leg {
         memory: &mut Memory,
         out: &mut Outputs,
     ) -> Result<Report, StepError> {
-        let (qd, qdd) = match params.derivatives {
-            Derivatives::Estimated => {
-                memory
-                    .history
-                    .estimate(time, &inputs.q, &mut self.est_qd, &mut self.est_qdd);
-                (&self.est_qd, &self.est_qdd)
-            }
-            Derivatives::Inputs => (&inputs.qd, &inputs.qdd),
-        };
+        let mut report = Report::default();
+        self.motion(time, inputs, params, memory, out, &mut report)?;
         self.model
-            .evaluate(&mut self.ws, &inputs.q, qd, qdd, &inputs.load);
+            .evaluate(&mut self.ws, &self.q, &self.qd, &self.qdd, &inputs.load);
         // Fatigue of the current state: its capacity scales the active forces of this step.
         self.fatigue.capacity_into(&mut out.fatigue);
         out.ph.copy_from_slice(self.fatigue.ph());
@@ -431,7 +524,6 @@ impl Leg {
         ] {
             to.copy_from_slice(from);
         }
-        let mut report = Report::default();
         self.solve_muscles(time, params, memory, out, &mut report)?;
         let status = self.solve_capacity(inputs, params, out);
         self.fatigue_drive(inputs, params, memory, out);
@@ -458,10 +550,22 @@ impl Leg {
         time: f64,
         h: f64,
         inputs: &Inputs,
+        params: &Params,
         out: &Outputs,
         memory: &mut Memory,
     ) -> Result<(), StepError> {
-        memory.history.commit(time, &inputs.q);
+        // The coordinates the step used: the pelvis from the inputs, the leg as evaluated.
+        let nl = self.model.n_leg();
+        self.q.copy_from_slice(&inputs.q);
+        self.q[PELVIS_DOF..].copy_from_slice(&out.leg_q);
+        memory.history.commit(time, &self.q);
+        if params.motion_input == MotionInput::FootContact {
+            memory.contact_q.copy_from_slice(&out.leg_q[..nl]);
+            memory.contact_qd.copy_from_slice(&out.leg_qd);
+            memory.contact_qdd.copy_from_slice(&out.leg_qdd);
+            memory.contact_time = time;
+            memory.contact_warm = true;
+        }
         memory.carry.activation.copy_from_slice(&out.activation);
         memory.carry.time = Some(time);
         if self.fatigue.model() != FatigueModel::None {
@@ -470,6 +574,76 @@ impl Leg {
                 .map_err(|error| StepError::Fatigue { time, error })?;
             memory.fatigue_state.copy_from_slice(self.fatigue.state());
         }
+        Ok(())
+    }
+
+    /// The coordinates, speeds and accelerations of this instant into `self.q`, `qd`, `qdd`
+    /// and the leg outputs: the inputs, or the foot-contact solution (warm-started from the
+    /// last committed step); speeds and accelerations estimated from the q history under
+    /// `Derivatives::Estimated`.
+    fn motion(
+        &mut self,
+        time: f64,
+        inputs: &Inputs,
+        params: &Params,
+        memory: &mut Memory,
+        out: &mut Outputs,
+        report: &mut Report,
+    ) -> Result<(), StepError> {
+        self.q.copy_from_slice(&inputs.q);
+        self.qd.copy_from_slice(&inputs.qd);
+        self.qdd.copy_from_slice(&inputs.qdd);
+        let was_out = out.out_of_reach;
+        if params.motion_input == MotionInput::FootContact {
+            let contact = self
+                .contact
+                .as_mut()
+                .map_err(|reason| StepError::FootContact {
+                    time,
+                    reason: reason.clone(),
+                })?;
+            if memory.contact_warm {
+                // Second-order extrapolation over a short step: one Newton step then lands
+                // on the solution (the error left is O(dt^3)).
+                let dt = time - memory.contact_time;
+                let dt = if dt > 0.0 && dt <= 0.05 { dt } else { 0.0 };
+                for u in contact.unknowns() {
+                    let l = u - PELVIS_DOF;
+                    self.q[u] = memory.contact_q[l]
+                        + dt * (memory.contact_qd[l] + 0.5 * dt * memory.contact_qdd[l]);
+                }
+            }
+            let sol = contact.solve(
+                &self.model,
+                &mut self.ws,
+                &params.capacity.foot_point,
+                &inputs.contact,
+                if memory.contact_warm {
+                    Start::Previous
+                } else {
+                    Start::Seeds
+                },
+                &mut self.q,
+                &mut self.qd,
+                &mut self.qdd,
+            );
+            out.contact_position_error = sol.position_error;
+            out.contact_pitch_error = sol.pitch_error;
+            out.out_of_reach = !sol.reached;
+        } else {
+            out.contact_position_error = 0.0;
+            out.contact_pitch_error = 0.0;
+            out.out_of_reach = false;
+        }
+        report.became_out_of_reach = out.out_of_reach && !was_out;
+        if params.derivatives == Derivatives::Estimated {
+            memory
+                .history
+                .estimate(time, &self.q, &mut self.qd, &mut self.qdd);
+        }
+        out.leg_q.copy_from_slice(&self.q[PELVIS_DOF..]);
+        out.leg_qd.copy_from_slice(&self.qd[PELVIS_DOF..]);
+        out.leg_qdd.copy_from_slice(&self.qdd[PELVIS_DOF..]);
         Ok(())
     }
 
@@ -482,6 +656,7 @@ impl Leg {
         out: &mut Outputs,
         report: &mut Report,
     ) -> Result<(), StepError> {
+        let seat = self.seat_geometry(&params.seat);
         let status = self.so.solve(
             &self.model,
             &self.ws,
@@ -497,6 +672,18 @@ impl Leg {
             });
         }
         self.model.joint_reactions(&mut self.ws, &self.so.force);
+        out.seat_force = self.so.support_force;
+        out.seat_force_vector = [0.0; 3];
+        self.cws.support = [0.0; crate::model::MAX_LEG];
+        if let Some((body, point, normal)) = seat {
+            let f = normal * self.so.support_force;
+            self.model
+                .reactions_add_load(&mut self.ws, body, &point, &f);
+            out.seat_force_vector = [f[0], f[1], f[2]];
+            for (s, g) in self.cws.support.iter_mut().zip(&self.so.support_column) {
+                *s = g * self.so.support_force;
+            }
+        }
         for (from, to) in [
             (&self.so.force, &mut out.force),
             (&self.so.activation, &mut out.activation),
@@ -517,6 +704,38 @@ impl Leg {
         Ok(())
     }
 
+    /// The seat's generalized force per newton into the static optimisation (its column), and
+    /// its body, ground point and unit normal; `None` (and no column) without a seat.
+    fn seat_geometry(
+        &mut self,
+        seat: &Seat,
+    ) -> Option<(usize, nalgebra::Vector3<f64>, nalgebra::Vector3<f64>)> {
+        let normal = nalgebra::Vector3::from(seat.normal);
+        let usable = seat.max_force > 0.0 && normal.norm() > 0.0;
+        let Some(femur) = self.femur.filter(|_| usable) else {
+            self.so.support_max = 0.0;
+            return None;
+        };
+        let normal = normal.normalize();
+        let b = &self.ws.bodies[femur];
+        let point = b.pos + b.rot * nalgebra::Vector3::from(seat.point);
+        let mut jv = [nalgebra::Vector3::zeros(); crate::model::MAX_LEG];
+        let mut jw = jv;
+        crate::model::kinematics::point_jacobian(
+            &self.model,
+            &self.ws,
+            femur,
+            &point,
+            &mut jv,
+            &mut jw,
+        );
+        for (g, v) in self.so.support_column.iter_mut().zip(&jv) {
+            *g = v.dot(&normal);
+        }
+        self.so.support_max = seat.max_force;
+        Some((femur, point, normal))
+    }
+
     /// The capacity LPs on the static optimisation's force bounds of this step, so strength
     /// and fatigue act on both alike.
     fn solve_capacity(
@@ -525,11 +744,8 @@ impl Leg {
         params: &Params,
         out: &mut Outputs,
     ) -> CapacityStatus {
-        // The accelerations the model was evaluated with (inputs or estimate).
-        let qdd = match params.derivatives {
-            Derivatives::Estimated => &self.est_qdd,
-            Derivatives::Inputs => &inputs.qdd,
-        };
+        // The accelerations the model was evaluated with (inputs, solved or estimated).
+        let qdd = &self.qdd;
         let rigid = params.so.tendon == crate::analysis::TendonMode::Rigid;
         for i in 0..self.model.muscles.len() {
             // The rigid-tendon SO leaves passive force out (as OpenSim's); capacity keeps it.
@@ -649,6 +865,12 @@ impl Leg {
             });
             emit(&format_args!(
                 "at time {time} a capacity LP has no solution; reported as 0 with capacity.feasible = false:{failed}"
+            ));
+        }
+        if report.became_out_of_reach {
+            emit(&format_args!(
+                "at time {time} the foot contact target is out of reach (knee straight or a coordinate at its range): the closest posture is used, {:.6} m and {:.6} rad from the target, with contact.out_of_reach = true",
+                out.contact_position_error, out.contact_pitch_error
             ));
         }
         if report.foot_became_singular {

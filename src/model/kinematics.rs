@@ -8,7 +8,7 @@
 //! depends on at most one coordinate, whose speed is its generalized speed (u = qdot).
 use super::functions::Eval;
 use super::workspace::{BodyState, JointState};
-use super::{Model, Offset, Workspace};
+use super::{Model, Offset, Workspace, MAX_LEG, PELVIS_DOF};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 
 pub(crate) fn v3(a: &[f64; 3]) -> Vector3<f64> {
@@ -156,5 +156,32 @@ impl Model {
     pub fn point_in_ground(&self, ws: &Workspace, body: usize, p: &[f64; 3]) -> Vector3<f64> {
         let b = &ws.bodies[body];
         b.pos + b.rot * v3(p)
+    }
+}
+
+/// Linear and angular partial velocities (ground) of a point fixed on `body`, currently at
+/// `p` (ground), with respect to each leg coordinate's speed: the walk up the chain to the
+/// pelvis that `path.rs` uses for path points.
+pub fn point_jacobian(
+    model: &Model,
+    ws: &Workspace,
+    body: usize,
+    p: &Vector3<f64>,
+    jv: &mut [Vector3<f64>; MAX_LEG],
+    jw: &mut [Vector3<f64>; MAX_LEG],
+) {
+    jv.iter_mut().for_each(|v| *v = Vector3::zeros());
+    jw.iter_mut().for_each(|v| *v = Vector3::zeros());
+    let mut j = Some(body);
+    while let Some(ji) = j.filter(|&ji| ji > 0) {
+        let js = &ws.joints[ji];
+        for k in 0..js.n {
+            if js.coord[k] >= PELVIS_DOF {
+                let c = js.coord[k] - PELVIS_DOF;
+                jv[c] += js.v[k] + js.w[k].cross(&(p - js.origin));
+                jw[c] += js.w[k];
+            }
+        }
+        j = model.joints[ji].parent;
     }
 }

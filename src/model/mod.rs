@@ -9,6 +9,7 @@
 //! `subtalar_angle_r`, `mtp_angle_r`). Signs are OpenSim's (knee_angle negative in flexion).
 
 pub mod dynamics;
+pub mod foot_contact;
 pub mod functions;
 pub mod kinematics;
 pub mod osim;
@@ -20,6 +21,7 @@ mod workspace;
 
 use serde::{Deserialize, Serialize};
 
+pub use foot_contact::{ContactSolution, ContactTarget, FootContact, Start};
 pub use functions::Function;
 pub use workspace::{ExternalLoad, Workspace, MAX_LEG};
 

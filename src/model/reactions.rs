@@ -78,6 +78,25 @@ impl Model {
         }
     }
 
+    /// Adds an external force `force` on `body` at ground point `point` (after
+    /// [`Model::joint_reactions`]): every joint whose subtree holds the body carries that
+    /// much less.
+    pub fn reactions_add_load(
+        &self,
+        ws: &mut Workspace,
+        body: usize,
+        point: &Vector3<f64>,
+        force: &Vector3<f64>,
+    ) {
+        for j in 1..self.bodies.len() {
+            if in_subtree(self, body, j) {
+                let o = ws.joints[j].origin;
+                ws.reaction_force[j] -= force;
+                ws.reaction_moment[j] -= (point - o).cross(force);
+            }
+        }
+    }
+
     /// The generalized force the joints carry beyond the muscles' share: for each leg
     /// coordinate, the reaction projected on the joint's partial velocities (zero when the
     /// muscles alone balance inverse dynamics).

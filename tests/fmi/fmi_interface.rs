@@ -126,7 +126,24 @@ fn interface_names_follow_the_model() {
     let so = nl + model.muscles.len() * (2 + nl) + model.muscles.len() * 4 + nl + 1 + 6 * joints;
     let capacity = 4 * nl + 5 + 2;
     let fatigue = 2 * model.muscles.len();
-    assert_eq!(outputs, so + capacity + fatigue);
+    // leg.q/qd/qdd, the two contact errors and out_of_reach; the seat's push and its vector.
+    let motion = 3 * nl + 3;
+    let seat = 4;
+    assert_eq!(outputs, so + capacity + fatigue + motion + seat);
+    for n in [
+        "motion_input",
+        "contact.position.x",
+        "contact.pitch_acceleration",
+        "leg.qdd.knee_angle_r",
+        "contact.out_of_reach",
+        "seat.point.y",
+        "seat.normal.y",
+        "seat.max_force",
+        "seat.normal_force",
+        "seat.force.z",
+    ] {
+        assert!(has(n), "{n}");
+    }
     assert!(vars
         .iter()
         .all(|v| !matches!(v.role, Role::Tau(l) if l >= nl)));

@@ -10,6 +10,7 @@ mod fmi_capacity;
 mod fmi_compliant;
 mod fmi_dlopen;
 mod fmi_fatigue;
+mod fmi_foot_contact;
 mod fmi_header;
 mod fmi_interface;
 mod fmi_muscles;

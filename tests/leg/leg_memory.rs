@@ -32,7 +32,8 @@ fn a_memory_saved_after_a_failed_evaluation_replays_bit_for_bit() {
         let t = k as f64 * 1e-3;
         leg.evaluate(t, &inputs, &params, &mut mem, &mut out)
             .unwrap();
-        leg.commit(t, 1e-3, &inputs, &out, &mut mem).unwrap();
+        leg.commit(t, 1e-3, &inputs, &params, &out, &mut mem)
+            .unwrap();
     }
     // A failed evaluation (a speed no solver can use), then the snapshot.
     let mut bad = inputs.clone();
@@ -50,7 +51,7 @@ fn a_memory_saved_after_a_failed_evaluation_replays_bit_for_bit() {
                 set(&mut inputs, k);
                 let t = k as f64 * 1e-3;
                 leg.evaluate(t, &inputs, &params, mem, &mut out).unwrap();
-                leg.commit(t, 1e-3, &inputs, &out, mem).unwrap();
+                leg.commit(t, 1e-3, &inputs, &params, &out, mem).unwrap();
                 [bits(&out.force), bits(&out.activation), bits(&out.tau_max)].concat()
             })
             .collect()

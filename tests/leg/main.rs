@@ -4,3 +4,4 @@
 mod support;
 
 mod leg_memory;
+mod leg_seat;

@@ -5,6 +5,7 @@
 mod support;
 
 mod model_core;
+mod model_foot_contact;
 mod model_geometry;
 mod model_import_legacy;
 mod model_inverse_dynamics;

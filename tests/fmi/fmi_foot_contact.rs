@@ -1,0 +1,310 @@
+//! motion_input = 1 through the FMU: a long run on a moving target at every step size, the
+//! posture's outputs equal to a joint-coordinate run of the same posture, one warning per
+//! out-of-reach transition, and FMU-state rollbacks that replay bit for bit.
+use crate::support::fmi_support;
+
+use fmi_support::*;
+use fmi_sys::fmi2::fmi2FMUstate;
+use myofmu::fmi::exports::*;
+use myofmu::model::{Model, Workspace};
+
+const POINT: [f64; 3] = [0.16, -0.02, 0.0];
+const LEG: [&str; 7] = [
+    "hip_flexion_r",
+    "hip_adduction_r",
+    "hip_rotation_r",
+    "knee_angle_r",
+    "ankle_angle_r",
+    "subtalar_angle_r",
+    "mtp_angle_r",
+];
+const PELVIS: [&str; 6] = [
+    "pelvis_tilt",
+    "pelvis_list",
+    "pelvis_rotation",
+    "pelvis_tx",
+    "pelvis_ty",
+    "pelvis_tz",
+];
+
+/// A seated driver's leg moving on sinusoids on a swaying seat (model coordinate order).
+fn posture(t: f64) -> Vec<f64> {
+    let s = |a: f64, w: f64, f: f64| a * (w * t + f).sin();
+    vec![
+        -0.2 + s(0.05, 2.0, 0.3),
+        s(0.03, 3.0, 0.1),
+        s(0.05, 1.5, 0.7),
+        0.0,
+        0.6 + s(0.01, 4.0, 1.0),
+        0.0,
+        1.2 + s(0.2, 2.0, 0.0),
+        s(0.05, 3.0, 0.5),
+        s(0.05, 2.2, 0.3),
+        -1.3 + s(0.3, 2.5, 0.9),
+        s(0.15, 3.1, 0.2),
+        0.0,
+        0.0,
+    ]
+}
+
+/// Foot point and pitch at t (positions by the model's forward kinematics), with rates by
+/// central differences.
+struct Target {
+    model: Model,
+    ws: Workspace,
+}
+
+impl Target {
+    fn new() -> Target {
+        let model = Model::from_json(myofmu::fmu::EMBEDDED_MODEL).unwrap();
+        let ws = Workspace::new(&model);
+        Target { model, ws }
+    }
+
+    fn at(&mut self, t: f64) -> [f64; 4] {
+        let q = posture(t);
+        let z = vec![0.0; 13];
+        self.model.kinematics(&mut self.ws, &q, &z, &z);
+        let c = self.model.body_index("calcn_r").unwrap();
+        let p = self.model.point_in_ground(&self.ws, c, &POINT);
+        let xc = self.ws.bodies[c].rot.column(0).into_owned();
+        let xp = self.ws.bodies[0].rot.column(0).into_owned();
+        let h = nalgebra::Vector3::new(xp[0], 0.0, xp[2]).normalize();
+        [p[0], p[1], p[2], xc[1].atan2(xc.dot(&h))]
+    }
+
+    /// The FMU inputs of instant t (pelvis, the unsolved coordinates, the contact target).
+    fn inputs(&mut self, t: f64) -> (Vec<u32>, Vec<f64>) {
+        let h = 1e-3;
+        let v: Vec<[f64; 4]> = [-2.0, -1.0, 0.0, 1.0, 2.0]
+            .iter()
+            .map(|k| self.at(t + k * h))
+            .collect();
+        let d1 = |i: usize| (v[0][i] - 8.0 * v[1][i] + 8.0 * v[3][i] - v[4][i]) / (12.0 * h);
+        let d2 = |i: usize| {
+            (-v[0][i] + 16.0 * v[1][i] - 30.0 * v[2][i] + 16.0 * v[3][i] - v[4][i]) / (12.0 * h * h)
+        };
+        let mut vrs = Vec::new();
+        let mut vals = Vec::new();
+        let mut put = |name: &str, x: f64| {
+            vrs.push(vr(name));
+            vals.push(x);
+        };
+        let q = posture(t);
+        for (i, c) in PELVIS.iter().enumerate() {
+            put(&format!("q.{c}"), q[i]);
+        }
+        for i in [8, 11, 12] {
+            put(&format!("q.{}", LEG[i - 6]), q[i]);
+        }
+        for (k, a) in ["x", "y", "z"].iter().enumerate() {
+            put(&format!("contact.position.{a}"), v[2][k]);
+            put(&format!("contact.velocity.{a}"), d1(k));
+            put(&format!("contact.acceleration.{a}"), d2(k));
+        }
+        put("contact.pitch", v[2][3]);
+        put("contact.pitch_rate", d1(3));
+        put("contact.pitch_acceleration", d2(3));
+        (vrs, vals)
+    }
+}
+
+fn contact_fmu(name: &str) -> Fmu {
+    let f = Fmu::new(name);
+    assert_eq!(f.set_integer(&[vr("motion_input")], &[1]), OK);
+    for (k, a) in ["x", "y", "z"].iter().enumerate() {
+        f.set(&format!("task.foot_point.{a}"), POINT[k]);
+    }
+    f
+}
+
+/// Steps of every size over a long run (held still, then moving): the foot is on its target
+/// at every step, and a joint-coordinate instance fed the posture the contact instance
+/// reports (`leg.q/qd/qdd`) gives the same torques, muscle forces and reactions.
+#[test]
+fn long_run_on_a_moving_target_matches_the_joint_coordinate_run() {
+    let mut tg = Target::new();
+    let f = contact_fmu("contact_long");
+    let j = Fmu::new("joints_long");
+    let (vrs, vals) = tg.inputs(0.0);
+    f.setup(0.0);
+    assert_eq!(f.set_real(&vrs, &vals), OK);
+    f.exit_init();
+    j.init(0.0);
+    let sizes = [1e-3, 0.01, 0.0025, 0.05, 1e-4, 0.02];
+    let compare: Vec<u32> = variables()
+        .iter()
+        .filter(|v| {
+            v.name.starts_with("tau.")
+                || v.name.starts_with("reaction.")
+                || (v.name.starts_with("muscle.") && v.name.ends_with(".force"))
+        })
+        .map(|v| v.vr)
+        .collect();
+    let (mut t, mut k, mut worst_err, mut worst_diff) = (0.0, 0usize, 0.0f64, 0.0f64);
+    while k < 600 {
+        let h = sizes[k % sizes.len()];
+        // The same target for the first 100 steps, then moving.
+        let tm = if k < 100 { 0.0 } else { t };
+        let (vrs, vals) = tg.inputs(tm);
+        assert_eq!(f.set_real(&vrs, &vals), OK);
+        assert_eq!(f.do_step(t, h), OK, "{:?}", f.messages());
+        assert!(!f.boolean("contact.out_of_reach"));
+        worst_err = worst_err.max(f.real("contact.position_error"));
+        worst_err = worst_err.max(f.real("contact.pitch_error"));
+        if k % 7 == 0 {
+            // The same instant through joint coordinates.
+            let mut jv = Vec::new();
+            let mut jx = Vec::new();
+            let q = posture(tm);
+            for (i, c) in PELVIS.iter().enumerate() {
+                jv.push(vr(&format!("q.{c}")));
+                jx.push(q[i]);
+            }
+            // The pelvis of `posture` is held still only in its q; its rates in the contact
+            // run are the inputs' zeros, as here.
+            for c in LEG {
+                for pre in ["q", "qd", "qdd"] {
+                    jv.push(vr(&format!("{pre}.{c}")));
+                    jx.push(f.real(&format!("leg.{pre}.{c}")));
+                }
+            }
+            assert_eq!(j.set_real(&jv, &jx), OK);
+            assert_eq!(j.do_step(t, h), OK, "{:?}", j.messages());
+            let (_, a) = f.get_real(&compare);
+            let (_, b) = j.get_real(&compare);
+            for (x, y) in a.iter().zip(&b) {
+                worst_diff = worst_diff.max((x - y).abs() / (1.0 + y.abs()));
+            }
+        } else {
+            assert_eq!(j.do_step(t, h), OK);
+        }
+        t += h;
+        k += 1;
+    }
+    eprintln!("600 steps of sizes {sizes:?}: contact error {worst_err:.1e}, joint-coordinate run differs by {worst_diff:.1e} (relative)");
+    assert!(worst_err <= 1e-9, "{worst_err:e}");
+    assert!(worst_diff <= 1e-9, "{worst_diff:e}");
+}
+
+/// Going out of reach logs one warning and makes that step fmi2Warning; staying out is
+/// silent; coming back is silent and fmi2OK.
+#[test]
+fn out_of_reach_warns_once_per_transition() {
+    let mut tg = Target::new();
+    let f = contact_fmu("contact_reach");
+    let (vrs, vals) = tg.inputs(0.0);
+    f.setup(0.0);
+    assert_eq!(f.set_real(&vrs, &vals), OK);
+    f.exit_init();
+    let x = vr("contact.position.x");
+    let x0 = vals[vrs.iter().position(|&v| v == x).unwrap()];
+    let mut statuses = Vec::new();
+    for round in 0..2 {
+        for k in 0..30 {
+            let far = (10..20).contains(&k);
+            assert_eq!(f.set_real(&[x], &[x0 + if far { 1.5 } else { 0.0 }]), OK);
+            let t = (round * 30 + k) as f64 * 0.01;
+            statuses.push(f.do_step(t, 0.01));
+            assert_eq!(
+                f.boolean("contact.out_of_reach"),
+                far,
+                "round {round} step {k}: {} m",
+                f.real("contact.position_error")
+            );
+            assert!(f.outputs().iter().all(|v| v.is_finite()));
+        }
+    }
+    let warnings: Vec<_> = f
+        .messages()
+        .into_iter()
+        .filter(|m| m.text.contains("out of reach"))
+        .collect();
+    assert_eq!(warnings.len(), 2, "{warnings:?}");
+    assert!(warnings.iter().all(|m| m.status == WARNING));
+    for (k, s) in statuses.iter().enumerate() {
+        assert_eq!(*s, if k % 30 == 10 { WARNING } else { OK }, "step {k}");
+    }
+}
+
+/// The solver's warm start is part of the FMU state: a rollback replays bit for bit, across
+/// instances through the serialized state too.
+#[test]
+fn rollbacks_replay_bit_for_bit() {
+    let mut tg = Target::new();
+    let f = contact_fmu("contact_state");
+    let (vrs, vals) = tg.inputs(0.0);
+    f.setup(0.0);
+    assert_eq!(f.set_real(&vrs, &vals), OK);
+    f.exit_init();
+    let run = |f: &Fmu, tg: &mut Target, k0: usize, k1: usize| -> Vec<Vec<u64>> {
+        (k0..k1)
+            .map(|k| {
+                let t = k as f64 * 0.01;
+                let (vrs, vals) = tg.inputs(t);
+                assert_eq!(f.set_real(&vrs, &vals), OK);
+                let s = f.do_step(t, 0.01);
+                assert!(s == OK || s == WARNING, "{:?}", f.messages());
+                bits(&f.outputs())
+            })
+            .collect()
+    };
+    run(&f, &mut tg, 0, 5);
+    let mut s: fmi2FMUstate = std::ptr::null_mut();
+    unsafe { assert_eq!(fmi2GetFMUstate(f.c, &mut s), OK) };
+    let first = run(&f, &mut tg, 5, 15);
+    for _ in 0..3 {
+        unsafe { assert_eq!(fmi2SetFMUstate(f.c, s), OK) };
+        assert_eq!(run(&f, &mut tg, 5, 15), first);
+    }
+    // Another instance, a different history of its own, given the serialized state.
+    let mut size = 0usize;
+    let bytes = unsafe {
+        assert_eq!(fmi2SerializedFMUstateSize(f.c, s, &mut size), OK);
+        let mut buf = vec![0 as std::ffi::c_char; size];
+        assert_eq!(fmi2SerializeFMUstate(f.c, s, buf.as_mut_ptr(), size), OK);
+        buf
+    };
+    let g = contact_fmu("contact_state_b");
+    g.setup(0.0);
+    assert_eq!(g.set_real(&vrs, &vals), OK);
+    g.exit_init();
+    run(&g, &mut tg, 0, 3);
+    let mut s2: fmi2FMUstate = std::ptr::null_mut();
+    unsafe {
+        assert_eq!(
+            fmi2DeSerializeFMUstate(g.c, bytes.as_ptr(), bytes.len(), &mut s2),
+            OK
+        );
+        assert_eq!(fmi2SetFMUstate(g.c, s2), OK);
+    }
+    assert_eq!(run(&g, &mut tg, 5, 15), first);
+    unsafe {
+        assert_eq!(fmi2FreeFMUstate(f.c, &mut s), OK);
+        assert_eq!(fmi2FreeFMUstate(g.c, &mut s2), OK);
+    }
+}
+
+/// Solving the posture allocates nothing (the inputs are built before the count).
+#[test]
+fn stepping_on_a_contact_target_allocates_nothing() {
+    use crate::support::alloc_counter::allocations;
+    let mut tg = Target::new();
+    let f = contact_fmu("contact_alloc");
+    let (vrs, vals) = tg.inputs(0.0);
+    f.setup(0.0);
+    assert_eq!(f.set_real(&vrs, &vals), OK);
+    f.exit_init();
+    let steps: Vec<_> = (0..20).map(|k| tg.inputs(k as f64 * 0.01)).collect();
+    let outs = output_vrs();
+    let mut values = vec![0.0; outs.len()];
+    let before = allocations();
+    for (k, (vrs, vals)) in steps.iter().enumerate() {
+        assert_eq!(f.set_real(vrs, vals), OK);
+        assert_eq!(f.do_step(k as f64 * 0.01, 0.01), OK);
+        let s = unsafe { fmi2GetReal(f.c, outs.as_ptr(), outs.len(), values.as_mut_ptr()) };
+        assert_eq!(s, OK);
+    }
+    let n = allocations() - before;
+    assert_eq!(n, 0, "{n} allocations in 20 steps");
+}

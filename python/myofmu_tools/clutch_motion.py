@@ -189,6 +189,7 @@ class ClutchSetup:
     hip_position: tuple = (0.0, 0.30)         # m, hip joint centre (x, y) in ground
     pedal_rest: tuple = (0.70, 0.05)          # m, contact point (x, y) with the pedal released
     pedal_angle_deg: float = -15.0            # travel direction: degrees above the horizontal
+    pedal_z: float = 0.1004                   # m, the pedal's plane (z of the contact point at rest)
     travel: float = 0.150                     # m, full pedal travel
     duration: float = 1.0                     # s, time to press the pedal fully
     hold: float = 0.0                         # s, held fully pressed afterwards
@@ -356,6 +357,58 @@ def state_at(setup: ClutchSetup, t: float, guess: dict | None = None) -> dict:
         qdd[c] = float(qdd_ik[j])
     fk = forward_kinematics(q)
     return dict(q=q, qd=qd, qdd=qdd, force=setup.pedal_force(s), point=fk["contact"], s=s, sd=sd)
+
+
+# The FMU parameters of the seated driver under motion_input = 1: the pedal's contact point
+# on the foot, and a seat cushion under the thigh (the seat's point and normal keep the FMU's
+# defaults: under the middle of the thigh, pushing up).
+CONTACT_PARAMETERS = {f"task.foot_point.{a}": float(v) for a, v in zip("xyz", CONTACT_IN_CALCN)}
+SEAT_MAX_FORCE = 1000.0   # N: a car seat cushion carries a resting thigh many times over
+
+
+def contact_at(setup: ClutchSetup, t: float) -> dict:
+    """The pedal's contact target at t: ``contact.*`` inputs of the FMU (motion_input = 1)."""
+    p, pd, pdd = setup.target(*setup.travel_at(t))
+    out = {}
+    for k, v in (("position", p), ("velocity", pd), ("acceleration", pdd)):
+        out[f"contact.{k}.x"] = float(v[0])
+        out[f"contact.{k}.y"] = float(v[1])
+        out[f"contact.{k}.z"] = setup.pedal_z if k == "position" else 0.0
+    out["contact.pitch"] = float(p[2])
+    out["contact.pitch_rate"] = float(pd[2])
+    out["contact.pitch_acceleration"] = float(pdd[2])
+    return out
+
+
+def contact_inputs(setup: ClutchSetup, motion: dict) -> dict:
+    """The FMU inputs of ``motion`` (from :func:`generate`) for motion_input = 1.
+
+    What a pedal model knows: the pelvis on the seat (q.pelvis_*), the contact point on the
+    pedal path (x, y from the travel, exactly differentiated; z = ``setup.pedal_z``: the pedal
+    moves in its plane, where the planar inverse kinematics of :func:`generate` lets z drift by
+    15 mm with hip adduction held at 0), the foot pitch rolling on the pad, and the spring force
+    at the contact point. The FMU solves the leg posture itself.
+    """
+    time = motion["time"]
+    n = len(time)
+    z0 = setup.pedal_z
+    table = {"time": time}
+    for c in PELVIS:
+        table[f"q.{c}"] = motion[f"q.{c}"]
+    cols = {f"contact.{k}.{a}": np.zeros(n) for k in ("position", "velocity", "acceleration")
+            for a in "xyz"}
+    cols.update({k: np.zeros(n) for k in ("contact.pitch", "contact.pitch_rate",
+                                         "contact.pitch_acceleration")})
+    for i, t in enumerate(time):
+        for k, v in contact_at(setup, float(t)).items():
+            cols[k][i] = v
+    table.update(cols)
+    for k in ("force", "torque"):
+        for a in "xyz":
+            table[f"foot.{k}.{a}"] = motion[f"foot.{k}.{a}"]
+    for a in "xyz":
+        table[f"foot.point.{a}"] = cols[f"contact.position.{a}"]
+    return table
 
 
 def input_names() -> list[str]:

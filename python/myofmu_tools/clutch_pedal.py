@@ -2,15 +2,23 @@
 
     .venv/bin/python scripts/clutch_pedal.py [--fmu target/fmu/myofmu.fmu] [--out out] [--dt 0.001]
 
-The motion (myofmu_tools.clutch_motion) is a seated driver pressing a 150 mm spring clutch pedal
-in 1 s: pelvis fixed on the seat, hip/knee/ankle from inverse kinematics of the pedal path,
-qd and qdd exact, the pedal's spring force on the ball of the foot. The FMU is stepped by an
-fmpy FMU2Slave master loop (myofmu_tools.fmu_runner), ``derivatives = 0`` (qd, qdd from the inputs).
+The scenario (myofmu_tools.clutch_motion) is a seated driver pressing a 150 mm spring clutch
+pedal in 1 s. The FMU is given what the seat and the pedal know, not joint angles
+(``motion_input = 1``): the pelvis fixed on the seat, the pedal's contact point on the ball of
+the foot moving along the pedal path (exact velocity and acceleration), the foot pitch rolling
+on the pad, and the spring force there; it solves the hip, knee and ankle itself. The thigh
+rests on a seat cushion (``seat.max_force`` = 1000 N, the FMU's default point and normal),
+whose push the static optimisation chooses with the muscle forces. Stepped by an fmpy
+FMU2Slave master loop (myofmu_tools.fmu_runner).
+
+``--joints`` runs the earlier form instead: every joint angle, speed and acceleration from the
+Python inverse kinematics (``motion_input = 0``, ``derivatives`` as given), no seat.
 
 Writes
-  OUT/clutch_pedal.csv          time and every FMU output (tau.*, muscle.*) at every step
-  OUT/clutch_pedal_inputs.csv   the motion: time, every FMU input, pedal travel
-  OUT/clutch_pedal.png          joint angles, tau of hip/knee/ankle, a few muscle lengths, force
+  OUT/clutch_pedal.csv          time and every FMU output (tau.*, muscle.*, seat.*, leg.q.*) at every step
+  OUT/clutch_pedal_inputs.csv   the FMU inputs at every step, and the pedal travel
+  OUT/clutch_pedal.png          joint angles, tau of hip/knee/ankle, muscle lengths and forces,
+                                pedal and seat forces, joint reactions
 """
 from __future__ import annotations
 
@@ -38,9 +46,10 @@ def plot(motion: dict, res: dict, path: Path):
     fig, ax = plt.subplots(3, 2, figsize=(12, 11), sharex=True)
     a = ax[0, 0]
     for c in JOINTS:
-        a.plot(t, np.degrees(motion[f"q.{c}"]), label=c)
+        q = res[f"leg.q.{c}"] if f"leg.q.{c}" in res else motion[f"q.{c}"]
+        a.plot(t, np.degrees(q), label=c)
     a.set_ylabel("joint angle (deg)")
-    a.set_title("joint angles (inverse kinematics of the pedal path)")
+    a.set_title("joint angles (the FMU's posture for the pedal path)")
     a.legend(loc="best", fontsize=8)
     a2 = a.twinx()
     a2.plot(t, 1e3 * motion["pedal.travel"], "k--", lw=1, label="pedal travel")
@@ -70,8 +79,10 @@ def plot(motion: dict, res: dict, path: Path):
     a.plot(t, force, label="|pedal force on foot|")
     a.plot(t, motion["foot.force.x"], label="foot.force.x")
     a.plot(t, motion["foot.force.y"], label="foot.force.y")
+    if "seat.normal_force" in res and np.any(res["seat.normal_force"] != 0):
+        a.plot(t, res["seat.normal_force"], label="seat push on the thigh")
     a.set_ylabel("force (N)")
-    a.set_title("spring pedal: F = preload + k * travel")
+    a.set_title("spring pedal (F = preload + k * travel) and seat")
     a.legend(loc="best", fontsize=8)
 
     # Muscle forces (static optimisation, the FMU's default criterion) and the joint
@@ -104,6 +115,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--dt", type=float, default=0.001, help="communication step, s")
     ap.add_argument("--derivatives", type=int, default=0, choices=(0, 1),
                     help="FMU parameter: 0 use qd/qdd inputs, 1 let the FMU estimate them from q")
+    ap.add_argument("--joints", action="store_true",
+                    help="give the FMU joint coordinates (motion_input 0, no seat) instead of "
+                         "the seat and the pedal")
     a = ap.parse_args(argv)
     out = Path(a.out)
     if not Path(a.fmu).is_file():
@@ -113,9 +127,14 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     motion = cm.generate(setup, dt=a.dt)
     t1 = time.perf_counter()
-    table = {"time": motion["time"]}
-    table.update({n: motion[n] for n in cm.input_names()})
-    res = run_table(a.fmu, table, derivatives=a.derivatives)
+    if a.joints:
+        table = {"time": motion["time"]}
+        table.update({n: motion[n] for n in cm.input_names()})
+        res = run_table(a.fmu, table, derivatives=a.derivatives)
+    else:
+        table = cm.contact_inputs(setup, motion)
+        res = run_table(a.fmu, table, derivatives=a.derivatives, integers={"motion_input": 1},
+                        parameters=dict(cm.CONTACT_PARAMETERS, **{"seat.max_force": cm.SEAT_MAX_FORCE}))
     t2 = time.perf_counter()
 
     csv = out / "clutch_pedal.csv"
@@ -131,12 +150,20 @@ def main(argv: list[str] | None = None) -> int:
     print(f"motion: {n} samples, dt {a.dt} s, {1e3 * setup.travel:.0f} mm pedal travel in "
           f"{setup.duration} s ({t1 - t0:.2f} s to make)")
     for c in JOINTS:
-        q = np.degrees(motion[f"q.{c}"])
+        q = np.degrees(res[f"leg.q.{c}"] if f"leg.q.{c}" in res else motion[f"q.{c}"])
         line = f"  {c:15s} {q[0]:7.1f} -> {q[-1]:7.1f} deg"
         if f"tau.{c}" in res:
             tau = res[f"tau.{c}"]
             line += f"   tau {tau[0]:7.2f} -> {tau[-1]:7.2f} N m (range {tau.min():.2f} .. {tau.max():.2f})"
         print(line)
+    reserves = np.column_stack([res[k] for k in res if k.startswith("reserve.")])
+    worst = np.max(np.abs(reserves), axis=1)
+    print(f"  largest reserve torque {worst[0]:.3f} N m at the start, {worst.max():.3f} N m over the run "
+          f"(the muscles {'can' if worst.max() < 1.0 else 'cannot'} produce the motion)")
+    if "seat.normal_force" in res and not a.joints:
+        sf = res["seat.normal_force"]
+        print(f"  seat push on the thigh {sf[0]:.1f} -> {sf[-1]:.1f} N; "
+              f"contact point within {res['contact.position_error'].max():.1e} m of the pedal")
     print(f"FMU: {a.fmu}, {len(res) - 1} outputs, {n} steps in {t2 - t1:.2f} s")
     if bad:
         print(f"warning: non-finite values in {len(bad)} outputs, e.g. {bad[:5]}")

@@ -3,12 +3,13 @@
     .venv/bin/python scripts/cosim_clutch.py [--fmu target/fmu/myofmu.fmu] [--stop 2] [--dt 0.002]
 
 The pedal (myofmu_tools.pedal_slave, a PythonFMU built on the fly by myofmu_tools.build_pedal) is pressed 150 mm in 1 s
-and released in the next second. It outputs the spring force on the foot and, because the foot
-stays on it, the contact point and the leg coordinates (q, qd, qdd by inverse kinematics, pelvis
-on the seat). Connections:
+and released in the next second. It outputs only what a pedal knows: its pad's contact point
+and pitch with their rates, and the spring force there. The leg (myofmu, motion_input = 1, the
+thigh on a seat cushion, the pelvis on the seat as initial values) solves its posture from them.
+Connections:
 
-    pedal  q.* qd.* qdd.* foot.force.* foot.point.* foot.torque.*  ->  leg (myofmu) inputs
-    leg    tau.hip_flexion_r, tau.knee_angle_r, tau.ankle_angle_r  ->  pedal leg.tau.*
+    pedal  contact.* foot.force.* foot.point.* foot.torque.*   ->  leg (myofmu) inputs
+    leg    tau.* and leg.qd.* of hip flexion, knee, ankle       ->  pedal leg.tau.*, leg.qd.*
            (the pedal integrates the joint work, work.joints, next to its spring work, work.pedal)
 
 libcosim's fixed-step master moves values over the connections after each step, so the leg sees
@@ -25,8 +26,24 @@ from myofmu_tools.build_pedal import build_pedal_fmu
 from myofmu_tools.paths import DEFAULT_FMU
 
 WORK_COORDS = ["hip_flexion_r", "knee_angle_r", "ankle_angle_r"]
-LEG_RECORD = [f"tau.{c}" for c in cm.LEG] + ["muscle.vas_int_r.length", "muscle.soleus_r.length"]
-PEDAL_RECORD = ["pedal.travel", "pedal.force", "q.knee_angle_r", "work.joints", "work.pedal"]
+LEG_RECORD = ([f"tau.{c}" for c in cm.LEG] + [f"leg.q.{c}" for c in cm.LEG]
+              + ["muscle.vas_int_r.length", "muscle.soleus_r.length", "seat.normal_force",
+                 "contact.position_error"])
+PEDAL_RECORD = ["pedal.travel", "pedal.force", "contact.position.x", "work.joints", "work.pedal"]
+
+
+def pedal_outputs() -> list[str]:
+    """The pedal outputs that are leg inputs (the pedal FMU's side of the connections)."""
+    names = list(cm.contact_at(cm.ClutchSetup(), 0.0))
+    return names + [f"foot.{k}.{a}" for k in ("force", "point", "torque") for a in "xyz"]
+
+
+def leg_start_values() -> tuple[dict, dict]:
+    """The leg's Integer and Real start values for the pair: foot contact, the pedal's pad
+    point on the foot, a seat cushion, the pelvis on the seat."""
+    reals = dict(cm.CONTACT_PARAMETERS, **{"seat.max_force": cm.SEAT_MAX_FORCE})
+    reals.update({f"q.{c}": v for c, v in cm.ClutchSetup().pelvis().items()})
+    return {"motion_input": 1}, reals
 
 
 def run_cosim(leg_fmu, pedal_fmu, stop_time: float = 2.0, dt: float = 0.002,
@@ -48,13 +65,19 @@ def run_cosim(leg_fmu, pedal_fmu, stop_time: float = 2.0, dt: float = 0.002,
         raise RuntimeError(f"libcosim could not load the FMUs (leg {li}, pedal {pi})")
     lv = {v.name.decode(): v.reference for v in ex.slave_variables(li)}
     pv = {v.name.decode(): v.reference for v in ex.slave_variables(pi)}
-    connections = [(pi, pv[n], li, lv[n]) for n in cm.input_names()]
+    connections = [(pi, pv[n], li, lv[n]) for n in pedal_outputs()]
     connections += [(li, lv[f"tau.{c}"], pi, pv[f"leg.tau.{c}"]) for c in WORK_COORDS]
+    connections += [(li, lv[f"leg.qd.{c}"], pi, pv[f"leg.qd.{c}"]) for c in WORK_COORDS]
     for c in connections:
         if ex.connect_real_variables(*c) != 0:
             raise RuntimeError(f"libcosim refused the connection {c}")
     if "derivatives" in lv:
         ex.integer_initial_value(li, lv["derivatives"], 0)
+    integers, reals = leg_start_values()
+    for n, v in integers.items():
+        ex.integer_initial_value(li, lv[n], v)
+    for n, v in reals.items():
+        ex.real_initial_value(li, lv[n], v)
     obs = CosimObserver.create_last_value()
     ex.add_observer(observer=obs)
 

@@ -124,11 +124,13 @@ class LegFMU:
         return out
 
 
-def run_table(path, table: dict, derivatives: int = 0, outputs=None) -> dict:
-    """Instantiate the FMU at ``table['time'][0]``, run the table, free the instance."""
+def run_table(path, table: dict, derivatives: int = 0, outputs=None, integers: dict | None = None,
+              parameters: dict | None = None) -> dict:
+    """Instantiate the FMU at ``table['time'][0]`` (``integers`` and ``parameters`` as for
+    :class:`LegFMU`), run the table, free the instance."""
     first = {k: table[k][0] for k in table if k != "time"}
     with LegFMU(path, derivatives=derivatives, start_time=float(table["time"][0]),
-                initial_inputs=first) as leg:
+                initial_inputs=first, integers=integers, parameters=parameters) as leg:
         return leg.run(table, outputs)
 
 

@@ -8,17 +8,21 @@ inside the FMU as it does here.
 
 The pedal is pressed along a minimum-jerk travel profile (``travel`` in ``duration``), held for
 ``hold`` and released in ``release``. Its spring pushes back on the foot with
-F = preload + stiffness * travel, along minus the travel direction. Since the ball of the foot
-stays on the pedal, the pedal also knows where the foot is: it outputs the leg coordinates
-(inverse kinematics of the pedal path, pelvis fixed on the seat) along with the load, so that
-every input of myofmu comes out of this FMU:
+F = preload + stiffness * travel, along minus the travel direction. It outputs only what a
+pedal model knows: where its pad is (the contact point on the ball of the foot, with velocity
+and acceleration, in the pedal's plane), the pad's pitch (the foot rolls on it) with its rate
+and acceleration, and the spring force at the pad. The leg FMU (motion_input = 1) works out the
+leg posture from them:
 
-  outputs  q.<c>, qd.<c>, qdd.<c> (13 coordinates), foot.force.{x,y,z}, foot.point.{x,y,z},
-           foot.torque.{x,y,z} (zero), pedal.travel, pedal.force
+  outputs  contact.position.{x,y,z}, contact.velocity.*, contact.acceleration.*,
+           contact.pitch, contact.pitch_rate, contact.pitch_acceleration,
+           foot.force.{x,y,z}, foot.point.{x,y,z} (the pad), foot.torque.{x,y,z} (zero),
+           pedal.travel, pedal.force
 
-Back from the leg it takes the joint torques of myofmu (inputs ``leg.tau.<c>`` for hip flexion,
-knee and ankle) and integrates the joint work W = sum of the integrals of tau * qd, next to the
-work the foot does on the pedal spring: outputs ``work.joints`` and ``work.pedal`` (J).
+Back from the leg it takes the joint torques and speeds of myofmu (inputs ``leg.tau.<c>`` and
+``leg.qd.<c>`` for hip flexion, knee and ankle) and integrates the joint work W = sum of the
+integrals of tau * qd, next to the work the foot does on the pedal spring: outputs
+``work.joints`` and ``work.pedal`` (J).
 """
 import math
 
@@ -44,21 +48,20 @@ class ClutchPedal(Fmi2Slave):
                 variability=Fmi2Variability.fixed,
                 getter=lambda n=name: self.params[n],
                 setter=lambda v, n=name: self.params.__setitem__(n, v)))
-        self.outputs = [f"{p}.{c}" for c in cm.COORDS for p in ("q", "qd", "qdd")]
+        self.outputs = list(cm.contact_at(cm.ClutchSetup(), 0.0))
         self.outputs += [f"foot.{k}.{a}" for k in ("force", "point", "torque") for a in "xyz"]
         self.outputs += ["pedal.travel", "pedal.force", "work.joints", "work.pedal"]
         for name in self.outputs:
             self.values[name] = 0.0
             self.register_variable(Real(name, causality=Fmi2Causality.output,
                                         getter=lambda n=name: self.values[n]))
-        self.inputs = [f"leg.tau.{c}" for c in WORK_COORDS]
+        self.inputs = [f"leg.{p}.{c}" for p in ("tau", "qd") for c in WORK_COORDS]
         for name in self.inputs:
             self.values[name] = 0.0
             self.register_variable(Real(
                 name, start=0.0, causality=Fmi2Causality.input,
                 getter=lambda n=name: self.values[n],
                 setter=lambda v, n=name: self.values.__setitem__(n, v)))
-        self.guess = None
 
     def _setup(self):
         p = self.params
@@ -66,20 +69,17 @@ class ClutchPedal(Fmi2Slave):
                               release=p["release"], preload=p["preload"], stiffness=p["stiffness"])
 
     def _evaluate(self, t):
-        st = cm.state_at(self.setup, t, self.guess)
-        self.guess = {c: st["q"][c] for c in cm.IK_COORDS}
+        s, sd, _ = self.setup.travel_at(t)
         v = self.values
-        for c in cm.COORDS:
-            v[f"q.{c}"] = st["q"][c]
-            v[f"qd.{c}"] = st["qd"][c]
-            v[f"qdd.{c}"] = st["qdd"][c]
+        v.update(cm.contact_at(self.setup, t))
+        force = self.setup.pedal_force(s)
         for j, a in enumerate("xyz"):
-            v[f"foot.force.{a}"] = float(st["force"][j])
-            v[f"foot.point.{a}"] = float(st["point"][j])
+            v[f"foot.force.{a}"] = float(force[j])
+            v[f"foot.point.{a}"] = v[f"contact.position.{a}"]
             v[f"foot.torque.{a}"] = 0.0
-        v["pedal.travel"] = st["s"]
-        v["pedal.force"] = self.setup.preload + self.setup.stiffness * st["s"]
-        return st
+        v["pedal.travel"] = s
+        v["pedal.force"] = self.setup.preload + self.setup.stiffness * s
+        return {"s": s, "sd": sd}
 
     def exit_initialization_mode(self):
         self.setup = self._setup()
@@ -94,8 +94,8 @@ class ClutchPedal(Fmi2Slave):
     def do_step(self, current_time, step_size):
         st = self.state
         v = self.values
-        # the leg's torques arrived for the state we output at current_time
-        power = sum(v[f"leg.tau.{c}"] * st["qd"][c] for c in WORK_COORDS)
+        # the leg's torques and speeds arrived for the state we output at current_time
+        power = sum(v[f"leg.tau.{c}"] * v[f"leg.qd.{c}"] for c in WORK_COORDS)
         v["work.joints"] += power * step_size
         v["work.pedal"] += v["pedal.force"] * st["sd"] * step_size
         self.state = self._evaluate(current_time + step_size)

@@ -256,7 +256,10 @@ impl StaticOptimization {
     ) -> Status {
         let nm = self.muscles.len();
         let m = model.n_leg();
-        let n = nm + m + 1;
+        // The support's column only when there is one: a variable fixed at 0 would leave an
+        // interior-point method no interior.
+        let has_support = self.has_support();
+        let n = nm + m + usize::from(has_support);
         self.bounds(ws, settings, strength);
         let crit = settings.criterion;
         let on_act = crit.on_activation();
@@ -318,37 +321,42 @@ impl StaticOptimization {
             // isometric force (a smaller scale makes Clarabel fail on large demands).
             self.scale[j] = 1.0;
         }
-        let j = nm + m;
-        let has_support = self.support_max > 0.0 && self.support_max.is_finite();
-        let col = &mut self.a[j * m..(j + 1) * m];
-        for (v, g) in col.iter_mut().zip(&self.support_column) {
-            *v = if has_support {
-                g * self.support_max
-            } else {
-                0.0
-            };
+        if has_support {
+            let j = nm + m;
+            let col = &mut self.a[j * m..(j + 1) * m];
+            for (v, g) in col.iter_mut().zip(&self.support_column) {
+                *v = g * self.support_max;
+            }
+            self.lower[j] = 0.0;
+            self.upper[j] = 1.0;
+            self.weights[j] = SUPPORT_PRICE * wres;
+            self.scale[j] = f64::INFINITY;
         }
-        self.lower[j] = 0.0;
-        self.upper[j] = if has_support { 1.0 } else { 0.0 };
-        self.weights[j] = SUPPORT_PRICE * wres;
-        self.scale[j] = f64::INFINITY;
-        let prob = Problem::new(m, n, &self.a, &self.b, &self.lower, &self.upper);
+        let prob = Problem::new(
+            m,
+            n,
+            &self.a[..m * n],
+            &self.b,
+            &self.lower[..n],
+            &self.upper[..n],
+        );
         let status;
         let x: &[f64] = if crit == Criterion::MinMax {
-            let sol = minimise_max_ratio(&self.scale, &prob, 1e-9, default_settings());
+            let sol = minimise_max_ratio(&self.scale[..n], &prob, 1e-9, default_settings());
             status = sol.status;
             self.iterations = sol.iterations;
             // Stored in `weights` only to hand the solution on without allocating again.
-            self.weights.copy_from_slice(&sol.x);
-            &self.weights
+            self.weights[..n].copy_from_slice(&sol.x);
+            &self.weights[..n]
         } else {
             status = if on_act && settings.activation_exponent != 2.0 {
                 self.solver.solve(
                     &prob,
-                    &PowerCost::new(&self.weights, settings.activation_exponent),
+                    &PowerCost::new(&self.weights[..n], settings.activation_exponent),
                 )
             } else {
-                self.solver.solve(&prob, &QuadraticCost::new(&self.weights))
+                self.solver
+                    .solve(&prob, &QuadraticCost::new(&self.weights[..n]))
             };
             self.iterations = self.solver.info().iterations;
             self.solver.x()
@@ -397,10 +405,17 @@ impl StaticOptimization {
     /// kernel against an independent solver.
     pub fn last_problem(&self, model: &Model) -> (Problem<'_>, &[f64]) {
         let m = model.n_leg();
-        let n = self.muscles.len() + m + 1;
+        let n = self.muscles.len() + m + usize::from(self.has_support());
         (
-            Problem::new(m, n, &self.a, &self.b, &self.lower, &self.upper),
-            &self.weights,
+            Problem::new(
+                m,
+                n,
+                &self.a[..m * n],
+                &self.b,
+                &self.lower[..n],
+                &self.upper[..n],
+            ),
+            &self.weights[..n],
         )
     }
 
@@ -416,8 +431,14 @@ impl StaticOptimization {
         self.solver.lambda()
     }
 
+    /// Whether the support takes part (`support_max` positive): set `support_max` before a
+    /// warm start is put back, so the shape matches.
+    pub fn has_support(&self) -> bool {
+        self.support_max > 0.0 && self.support_max.is_finite()
+    }
+
     pub fn set_warm_start(&mut self, lambda: &[f64]) -> Result<(), &'static str> {
-        let n = self.a.len() / lambda.len().max(1);
+        let n = self.muscles.len() + lambda.len() + usize::from(self.has_support());
         self.solver.set_lambda(n, lambda)
     }
 }

@@ -431,6 +431,12 @@ impl Leg {
             Exertion::Maximal => DriveBasis::Fresh,
         });
         let _ = self.fatigue.set_fatigue_threshold(params.fatigue_threshold);
+        // The seat's presence fixes the static optimisation's shape (its warm start's too).
+        let seat = &params.seat;
+        let usable = self.femur.is_some()
+            && seat.max_force > 0.0
+            && nalgebra::Vector3::from(seat.normal).norm() > 0.0;
+        self.so.support_max = if usable { seat.max_force } else { 0.0 };
         for (i, p) in params.three_compartment.iter().enumerate() {
             let _ = self.fatigue.set_three_compartment_params(i, *p);
         }

@@ -1,8 +1,9 @@
-"""libcosimpy couples myofmu with a second FMU: a PythonFMU spring clutch pedal.
+"""libcosimpy and an fmpy master loop couple myofmu with a second FMU: a PythonFMU spring pedal.
 
-The pedal (myofmu_tools.pedal_slave) drives every leg input (foot.force/point/torque and,
-since the foot stays on it, q/qd/qdd by inverse kinematics); the leg's hip, knee and ankle
-torques go back to the pedal, which integrates the joint work. 2 s: press 1 s, release 1 s.
+The pedal (myofmu_tools.pedal_slave) gives only what a pedal knows (its pad's contact point and
+pitch with their rates, its spring force); the leg (motion_input = 1, thigh on a seat) solves
+its posture; the leg's hip, knee and ankle torques and speeds go back to the pedal, which
+integrates the joint work. 2 s: press 1 s, release 1 s.
 """
 import math
 
@@ -11,24 +12,25 @@ import pytest
 from fmpy import simulate_fmu
 
 from myofmu_tools import clutch_motion as cm
-from myofmu_tools.cosim_clutch import run_cosim
-from myofmu_tools.fmu_runner import run_table
+from myofmu_tools.cosim_clutch import leg_start_values, pedal_outputs, run_cosim
+from myofmu_tools.fmu_runner import LegFMU, run_table
 
 DT = 0.002
 
 
 def test_pedal_fmu_alone_in_fmpy(pedal_fmu):
     res = simulate_fmu(str(pedal_fmu), stop_time=2.0, output_interval=0.01,
-                       output=["pedal.travel", "pedal.force", "foot.force.x", "q.knee_angle_r",
-                               "work.pedal"])
+                       output=["pedal.travel", "pedal.force", "foot.force.x", "contact.position.x",
+                               "contact.pitch_rate", "work.pedal"])
     assert res["pedal.travel"].max() == pytest.approx(0.15, abs=1e-3)
     assert res["pedal.force"].max() == pytest.approx(120.0, abs=0.5)
     assert res["work.pedal"][-1] == pytest.approx(0.0, abs=0.05)   # a spring gives it all back
-    # its kinematics are those of the motion generator
+    # its pad moves as the scenario says
     setup = cm.ClutchSetup(release=1.0)
     for i in (0, 50, 100, 150):
-        st = cm.state_at(setup, float(res["time"][i]))
-        assert res["q.knee_angle_r"][i] == pytest.approx(st["q"]["knee_angle_r"], abs=1e-9)
+        c = cm.contact_at(setup, float(res["time"][i]))
+        assert res["contact.position.x"][i] == pytest.approx(c["contact.position.x"], abs=1e-12)
+        assert res["contact.pitch_rate"][i] == pytest.approx(c["contact.pitch_rate"], abs=1e-12)
 
 
 def test_pedal_fmu_alone_in_libcosim(pedal_fmu):
@@ -57,7 +59,10 @@ def test_leg_and_pedal_run_2_s(cosim):
     assert cosim["ok"], cosim["status"]
     assert len(cosim["time"]) == 1000
     assert cosim["time"][-1] == pytest.approx(2.0)
-    assert cosim["connections"] == 48 + 3
+    # 12 contact inputs and 9 of the foot load in; 3 torques and 3 speeds back
+    assert cosim["connections"] == 21 + 6
+    assert max(cosim["leg.contact.position_error"][1:]) <= 1e-9
+    assert min(cosim["leg.seat.normal_force"][1:]) > 100.0
     for k, v in cosim.items():
         if k.startswith(("leg.", "pedal.")):
             assert all(map(math.isfinite, v)), k
@@ -67,14 +72,21 @@ def test_leg_and_pedal_run_2_s(cosim):
           f"pedal work {cosim['pedal.work.pedal'][-1]:.3f} J")
 
 
-def test_cosim_torques_equal_a_direct_run(cosim, fmu_path):
+@pytest.fixture(scope="module")
+def direct(fmu_path):
+    """The pair's scenario run by fmpy on the leg alone: the contact table, motion_input = 1."""
+    setup = cm.ClutchSetup(release=1.0)
+    table = cm.contact_inputs(setup, cm.generate(setup, dt=DT))
+    integers, reals = leg_start_values()
+    params = {k: v for k, v in reals.items() if not k.startswith("q.")}
+    outs = [f"tau.{c}" for c in cm.LEG] + [f"leg.{p}.{c}" for p in ("q", "qd", "qdd") for c in cm.LEG]
+    return table, run_table(fmu_path, table, outputs=outs, integers=integers, parameters=params)
+
+
+def test_cosim_torques_equal_a_direct_run(cosim, direct):
     """The leg in libcosim computes what it computes driven directly by fmpy, up to the
     one-step delay of the connections."""
-    setup = cm.ClutchSetup(release=1.0)
-    m = cm.generate(setup, dt=DT)
-    table = {"time": m["time"]}
-    table.update({n: m[n] for n in cm.input_names()})
-    direct = run_table(fmu_path, table, outputs=[f"tau.{c}" for c in cm.LEG])
+    _, direct = direct
     co = np.asarray(cosim["leg.tau.knee_angle_r"])
     ref = direct["tau.knee_angle_r"]
     best = None
@@ -83,9 +95,68 @@ def test_cosim_torques_equal_a_direct_run(cosim, fmu_path):
         err = np.max(np.abs(co[idx] - ref[idx + 1 - shift]))
         if best is None or err < best[0]:
             best = (err, shift)
-    assert best[0] < 1e-5, f"no alignment reproduces the direct run (best {best})"
+    assert best[0] < 1e-9, f"no alignment reproduces the direct run (best {best})"
     err, shift = best
     for c in ("hip_flexion_r", "ankle_angle_r"):
         co = np.asarray(cosim[f"leg.tau.{c}"])
         idx = np.arange(10, len(co) - 10)
-        assert np.max(np.abs(co[idx] - direct[f"tau.{c}"][idx + 1 - shift])) < 1e-6, c
+        assert np.max(np.abs(co[idx] - direct[f"tau.{c}"][idx + 1 - shift])) < 1e-9, c
+
+
+def test_fmpy_master_loop_of_the_pair_equals_the_direct_run(fmu_path, pedal_fmu, direct):
+    """Both FMUs in one fmpy loop, pedal first then leg at the same instant (no delay): the
+    leg's torques are those of the direct run to rounding."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(str(pedal_fmu))
+    pvr = {v.name: v.valueReference for v in md.modelVariables}
+    unzip = extract(str(pedal_fmu))
+    pedal = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="pedal")
+    pedal.instantiate()
+    pedal.setupExperiment(startTime=0.0)
+    pedal.enterInitializationMode()
+    pedal.exitInitializationMode()
+    names = pedal_outputs()
+    integers, reals = leg_start_values()
+    first = dict(zip(names, pedal.getReal([pvr[n] for n in names])))
+    table, ref = direct
+    taus = []
+    with LegFMU(fmu_path, integers=integers, parameters=reals, initial_inputs=first) as leg:
+        for k in range(len(table["time"]) - 1):
+            t = k * DT
+            vals = pedal.getReal([pvr[n] for n in names])
+            leg.set(dict(zip(names, vals)))
+            leg.step(t, DT)
+            tau = leg.get([f"tau.{c}" for c in ("hip_flexion_r", "knee_angle_r", "ankle_angle_r")])
+            qd = leg.get([f"leg.qd.{c}" for c in ("hip_flexion_r", "knee_angle_r", "ankle_angle_r")])
+            pedal.setReal([pvr[f"leg.tau.{c}"] for c in ("hip_flexion_r", "knee_angle_r", "ankle_angle_r")], tau)
+            pedal.setReal([pvr[f"leg.qd.{c}"] for c in ("hip_flexion_r", "knee_angle_r", "ankle_angle_r")], qd)
+            pedal.doStep(currentCommunicationPoint=t, communicationStepSize=DT)
+            taus.append(tau)
+    pedal.terminate()
+    pedal.freeInstance()
+    taus = np.asarray(taus)
+    for j, c in enumerate(("hip_flexion_r", "knee_angle_r", "ankle_angle_r")):
+        err = np.max(np.abs(taus[:, j] - ref[f"tau.{c}"][:len(taus)]))
+        assert err < 1e-9, (c, err)
+
+
+def test_contact_run_equals_the_joint_coordinate_run_of_its_posture(fmu_path, direct):
+    """The posture the leg solves, given back as joint coordinates (motion_input = 0), gives
+    the same torques: the contact input changes where the posture comes from, nothing else."""
+    table, ref = direct
+    joints = {"time": table["time"]}
+    for c in cm.PELVIS:
+        joints[f"q.{c}"] = table[f"q.{c}"]
+    for c in cm.LEG:
+        for p in ("q", "qd", "qdd"):
+            joints[f"{p}.{c}"] = ref[f"leg.{p}.{c}"]
+    for k in ("force", "point", "torque"):
+        for a in "xyz":
+            joints[f"foot.{k}.{a}"] = table[f"foot.{k}.{a}"]
+    got = run_table(fmu_path, joints, outputs=[f"tau.{c}" for c in cm.LEG])
+    for c in cm.LEG:
+        err = np.max(np.abs(got[f"tau.{c}"] - ref[f"tau.{c}"]))
+        assert err < 1e-8, (c, err)

@@ -27,7 +27,17 @@ def test_main_job_writes_csv_and_plot(fmu_path, tmp_path):
     assert len(table["time"]) == 201 and table["time"][-1] == pytest.approx(1.0)
     assert all(np.all(np.isfinite(v)) for v in table.values())
     inputs = read_csv_table(tmp_path / "clutch_pedal_inputs.csv")
-    assert set(cm.input_names()) <= set(inputs)
+    # The seat and the pedal in (motion_input = 1), not joint angles.
+    assert {"q.pelvis_tilt", "contact.position.x", "contact.pitch_acceleration", "foot.force.x"} <= set(inputs)
+    assert not any(k.startswith("q.knee") for k in inputs)
+    # A thigh on the cushion: the seat pushes from the first step, the muscles can produce the
+    # motion from the start (reserves below reserve_tolerance = 1 N m), the hip flexors rest.
+    assert np.all(table["seat.normal_force"] > 100.0)
+    reserves = np.column_stack([table[k] for k in table if k.startswith("reserve.")])
+    assert np.max(np.abs(reserves)) < 1.0
+    assert np.max(table["muscle.iliacus_r.force"]) < 20.0
+    assert np.max(table["contact.position_error"]) <= 1e-9
+    assert "the muscles can produce the motion" in r.stdout
     assert png.stat().st_size > 20_000
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 

@@ -483,10 +483,24 @@ impl Capacity {
         let mass_ok = cholesky(&mut cws.chol, nl);
         st.mass_matrix_failed = !mass_ok;
         if mass_ok {
+            // G = M⁻¹ R through M⁻¹ itself: n_leg solves and a product, where a solve per
+            // muscle (43 against 7) spent most of its time dividing.
+            let mut minv = [0.0; MAX_LEG * MAX_LEG];
+            for c in 0..nl {
+                let mut e = [0.0; MAX_LEG];
+                e[c] = 1.0;
+                cholesky_solve(&cws.chol, nl, &mut e[..nl]);
+                for k in 0..nl {
+                    minv[k * nl + c] = e[k];
+                }
+            }
             for i in 0..nm {
+                let ri = &r[i * nl..(i + 1) * nl];
                 let g = &mut cws.g[i * nl..(i + 1) * nl];
-                g.copy_from_slice(&r[i * nl..(i + 1) * nl]);
-                cholesky_solve(&cws.chol, nl, g);
+                for k in 0..nl {
+                    let row = &minv[k * nl..(k + 1) * nl];
+                    g[k] = row.iter().zip(ri).map(|(a, b)| a * b).sum();
+                }
             }
         }
         // Mode 0 accelerations: qdd = G f − M⁻¹ h, each muscle at its best bound.

@@ -304,6 +304,9 @@ impl LegApp {
             status = st.warning();
         }
         let n_leg = st.outputs.tau.len();
+        if st.outputs.all_finite() {
+            return status;
+        }
         if let Some(v) = self.vars.iter().find(|v| {
             v.causality == Causality::Output
                 && st.real(v.role, n_leg).is_some_and(|x| !x.is_finite())

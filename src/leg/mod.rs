@@ -183,6 +183,80 @@ pub struct Outputs {
     pub ph: Vec<f64>,
 }
 
+impl Outputs {
+    /// Whether every number is finite (the FMU's check after each evaluation: a fast pass
+    /// over the arrays; the FMU names the variable only when one is not). Every field is
+    /// listed, so a new one cannot be left out.
+    pub fn all_finite(&self) -> bool {
+        let Outputs {
+            leg_q,
+            leg_qd,
+            leg_qdd,
+            contact_position_error,
+            contact_pitch_error,
+            out_of_reach: _,
+            seat_force,
+            seat_force_vector,
+            tau,
+            length,
+            speed,
+            moment_arm,
+            force,
+            activation,
+            fiber_length,
+            fmax,
+            reserve,
+            feasible: _,
+            reaction_force,
+            reaction_moment,
+            tau_max,
+            tau_min,
+            qdd_max,
+            qdd_min,
+            hip_axis_max_torque,
+            torque_ratio_max,
+            qdd_ratio_max,
+            foot_max_force,
+            foot_max_acceleration,
+            foot_singular: _,
+            capacity_feasible: _,
+            fatigue,
+            ph,
+        } = self;
+        let arrays: [&[f64]; 24] = [
+            leg_q,
+            leg_qd,
+            leg_qdd,
+            seat_force_vector,
+            tau,
+            length,
+            speed,
+            moment_arm,
+            force,
+            activation,
+            fiber_length,
+            fmax,
+            reserve,
+            reaction_force,
+            reaction_moment,
+            tau_max,
+            tau_min,
+            qdd_max,
+            qdd_min,
+            fatigue,
+            ph,
+            &[*contact_position_error, *contact_pitch_error, *seat_force],
+            &[*hip_axis_max_torque, *torque_ratio_max, *qdd_ratio_max],
+            &[*foot_max_force, *foot_max_acceleration],
+        ];
+        // x * 0 is 0 for a finite x and NaN for NaN or an infinity: one branch-free sum per
+        // array.
+        arrays
+            .iter()
+            .all(|a| a.iter().map(|x| x * 0.0).sum::<f64>() == 0.0)
+    }
+}
+
 /// What a committed step leaves to the next: kept by the caller (the FMU state) so that a
 /// restored memory repeats the following steps bit for bit.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

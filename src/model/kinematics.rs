@@ -96,7 +96,9 @@ impl Model {
                 Some(pb) => ws.bodies[pb],
                 None => BodyState::default(),
             };
-            let r_f = parent.rot * offset_rotation(&joint.parent_offset);
+            // The offset frames' rotations are constant: made once, in `Workspace::new`.
+            let (r_parent, r_child_t) = ws.offsets[j];
+            let r_f = parent.rot * r_parent;
             let r = parent.rot * v3(&joint.parent_offset.translation);
             let o_f = parent.pos + r;
             let v_f = parent.vel + parent.omega.cross(&r);
@@ -116,7 +118,7 @@ impl Model {
                 + r_f * pdd;
             let omega = parent.omega + w_g;
             let alpha = parent.alpha + parent.omega.cross(&w_g) + r_f * wd_rel;
-            let rot = r_f * r_fm * offset_rotation(&joint.child_offset).transpose();
+            let rot = r_f * r_fm * r_child_t;
             let d = -(rot * v3(&joint.child_offset.translation));
             ws.bodies[j] = BodyState {
                 rot,

@@ -216,6 +216,10 @@ impl Model {
         if nb == 0 || self.joints.len() != nb {
             return Err(format!("{} bodies but {} joints", nb, self.joints.len()));
         }
+        // The workspace keeps each body's ancestors as the bits of a u64.
+        if nb > 64 {
+            return Err(format!("{nb} bodies: at most 64 are supported"));
+        }
         if nc < PELVIS_DOF {
             return Err(format!(
                 "{nc} coordinates; the pelvis alone has {PELVIS_DOF}"

@@ -11,17 +11,25 @@ use super::workspace::MAX_LEG;
 use super::{Model, Workspace};
 use nalgebra::Vector3;
 
+/// Per body, a bit per body whose subtree holds it (itself and its ancestors): made once in
+/// `Workspace::new`, read for every muscle segment and joint of every step.
+pub(crate) fn subtree_masks(m: &Model) -> Vec<u64> {
+    (0..m.bodies.len())
+        .map(|b| {
+            let mut mask = 0u64;
+            let mut at = Some(b);
+            while let Some(a) = at {
+                mask |= 1 << a;
+                at = m.joints[a].parent;
+            }
+            mask
+        })
+        .collect()
+}
+
 /// Whether body `b` lies in the subtree that starts at body `root`.
-fn in_subtree(m: &Model, mut b: usize, root: usize) -> bool {
-    loop {
-        if b == root {
-            return true;
-        }
-        match m.joints[b].parent {
-            Some(p) => b = p,
-            None => return false,
-        }
-    }
+fn in_subtree(ws: &Workspace, b: usize, root: usize) -> bool {
+    ws.subtree[b] >> root & 1 == 1
 }
 
 impl Model {
@@ -48,7 +56,7 @@ impl Model {
             let u = seg / l;
             for j in 1..nb {
                 let o = ws.joints[j].origin;
-                let (i1, i2) = (in_subtree(self, b1, j), in_subtree(self, b2, j));
+                let (i1, i2) = (in_subtree(ws, b1, j), in_subtree(ws, b2, j));
                 // The end inside the subtree is pulled toward the other end.
                 let (p, f) = match (i1, i2) {
                     (true, false) => (p1, u),
@@ -89,7 +97,7 @@ impl Model {
         force: &Vector3<f64>,
     ) {
         for j in 1..self.bodies.len() {
-            if in_subtree(self, body, j) {
+            if in_subtree(ws, body, j) {
                 let o = ws.joints[j].origin;
                 ws.reaction_force[j] -= force;
                 ws.reaction_moment[j] -= (point - o).cross(force);

@@ -83,6 +83,11 @@ pub struct Workspace {
     pub(crate) moment: Vec<Vector3<f64>>,
     /// The body the foot load acts on (found once, by name).
     pub(crate) foot: usize,
+    /// Per joint: the rotation of its parent offset frame and the transpose of its child
+    /// offset frame's (constant, so made once here rather than from angles every step).
+    pub(crate) offsets: Vec<(Matrix3<f64>, Matrix3<f64>)>,
+    /// Per body: the bodies whose subtree holds it, as bits (`reactions::subtree_masks`).
+    pub(crate) subtree: Vec<u64>,
 }
 
 impl Workspace {
@@ -115,6 +120,17 @@ impl Workspace {
             force: vec![Vector3::zeros(); nb],
             moment: vec![Vector3::zeros(); nb],
             foot: model.foot_body(),
+            offsets: model
+                .joints
+                .iter()
+                .map(|j| {
+                    (
+                        super::kinematics::offset_rotation(&j.parent_offset),
+                        super::kinematics::offset_rotation(&j.child_offset).transpose(),
+                    )
+                })
+                .collect(),
+            subtree: super::reactions::subtree_masks(model),
         }
     }
 

@@ -230,6 +230,15 @@ pub enum Role {
     SeatMaxForce,
     SeatForce,
     SeatForceVector(usize),
+    /// The foot force chosen by the leg (pedal in the loop, part 2): the mode, the pad
+    /// inputs, the force applied and its direction.
+    FootLoad,
+    PadNormal(usize),
+    PadNormalForce,
+    PadFriction,
+    FootForceApplied(usize),
+    FootForceAngle,
+    FootForceLateral,
 }
 
 /// Names of the muscle groups of the `strength_scale.<group>` parameters, in the order of
@@ -345,6 +354,7 @@ impl Role {
             | Role::FootSingular
             | Role::CapacityFeasible => Some(Deps { task: true, ..all }),
             Role::SeatForce | Role::SeatForceVector(_) => Some(all),
+            Role::FootForceApplied(_) | Role::FootForceAngle | Role::FootForceLateral => Some(all),
             // Fatigue is a state: it changes across fmi2DoStep, not with this step's inputs.
             Role::Fatigue(_) | Role::Ph(_) => Some(none),
             _ => None,
@@ -599,6 +609,7 @@ pub fn variables(spec: &Spec) -> Vec<Variable> {
     );
     motion_variables(&mut t, spec);
     seat_variables(&mut t, spec);
+    pad_variables(&mut t);
     t.0
 }
 
@@ -610,6 +621,52 @@ pulls; the static optimisation chooses its force with the muscle forces, the sea
 priced at 1% of a muscle at full activation, so the seat carries what a resting thigh needs \
 before any muscle does. The seat force enters the joint reactions and, as a load the muscles \
 need not produce, the capacity LPs";
+
+pub const FOOT_LOAD_DESCRIPTION: &str = "Where the foot load comes from. 0: the foot.* inputs. \
+1: the leg chooses its foot force on a pad: it presses pad.normal_force newtons along pad.normal \
+at the foot point task.foot_point, and the tangential part, within a four-face friction pyramid \
+(|each tangential component| <= pad.friction / sqrt 2 times the normal force: edges on the \
+Coulomb cone), is chosen with the muscle forces by the static optimisation's criterion (criterion \
+2, sum (F/F0)^2, is the minimal muscular activity of the pedal-force study; every criterion \
+works). The foot.* inputs are then ignored; tau, the reactions and the capacity LPs use the \
+chosen force. foot.applied_force.* shows it";
+
+/// The pad the leg presses when it chooses its foot force, and the force it chose.
+fn pad_variables(t: &mut Table) {
+    let axis = ["x", "y", "z"];
+    int_param(
+        t,
+        "foot_load",
+        Role::FootLoad,
+        0.0,
+        0.0,
+        1.0,
+        FOOT_LOAD_DESCRIPTION,
+    );
+    for (k, a) in axis.iter().enumerate() {
+        t.input(format!("pad.normal.{a}"), Role::PadNormal(k), if k == 0 { 1.0 } else { 0.0 }, 1e3, "1",
+            format!("foot_load = 1: direction the foot presses the pad (into the pad), ground frame, {a} component (normalised when used)"));
+    }
+    t.input(
+        "pad.normal_force".into(),
+        Role::PadNormalForce,
+        0.0,
+        bounds::FORCE,
+        "N",
+        "foot_load = 1: the force the foot presses along pad.normal (N, >= 0; below 0 counts as 0)"
+            .into(),
+    );
+    t.input("pad.friction".into(), Role::PadFriction, 0.6, 10.0, "1",
+        "foot_load = 1: Coulomb friction coefficient between sole and pad (>= 0; 0: the force along the normal)".into());
+    for (k, a) in axis.iter().enumerate() {
+        t.output(format!("foot.applied_force.{a}"), Role::FootForceApplied(k), bounds::FORCE, "N",
+            format!("foot_load = 1: force of the foot on the pad, ground frame, {a} component (N): minus the load on the foot"));
+    }
+    t.output("foot.applied_force_angle".into(), Role::FootForceAngle, bounds::LEG_ANGLE, "rad",
+        "foot_load = 1: angle from pad.normal to the applied force in the pelvis' sagittal plane (both projected onto it; rad, positive about the pelvis z axis)".into());
+    t.output("foot.applied_force_lateral".into(), Role::FootForceLateral, bounds::LEG_ANGLE, "rad",
+        "foot_load = 1: lateral deviation: the applied force's angle out of the sagittal plane less the normal's (rad, positive along the pelvis z axis)".into());
+}
 
 /// The seat under the thigh: where and how it pushes, and its force.
 fn seat_variables(t: &mut Table, spec: &Spec) {
@@ -1394,7 +1451,12 @@ fn model_description_with_guid(spec: &Spec, guid: &str) -> String {
             Role::Q(i) => (d.leg_q && leg(i)) || (d.pelvis && !leg(i)),
             Role::Qd(i) => (d.leg_qd && leg(i)) || (d.pelvis && !leg(i)),
             Role::Qdd(_) => d.qdd,
-            Role::FootForce(_) | Role::FootPoint(_) | Role::FootTorque(_) => d.foot,
+            Role::FootForce(_)
+            | Role::FootPoint(_)
+            | Role::FootTorque(_)
+            | Role::PadNormal(_)
+            | Role::PadNormalForce
+            | Role::PadFriction => d.foot,
             Role::Derivatives => initial && d.derivatives,
             Role::TaskHipAxis(_)
             | Role::TaskTorqueRatio(_)

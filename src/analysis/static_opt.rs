@@ -29,10 +29,22 @@
 //! at full force): a passive structure carries what it can before any muscle does, and it
 //! cannot push harder than the task needs without muscles pulling against it, which costs
 //! more. Criterion 4 leaves it out of the max.
+//!
+//! A pad the foot presses (the foot force chosen by the leg, `pad_enabled`) adds two more:
+//! the tangential components of the foot force on the pad as fractions of the normal force,
+//! boxed by `pad_bound` (a four-face friction pyramid) with `pad_columns` their generalized
+//! forces per unit. The normal part is the caller's: it is in the inverse dynamics the rows
+//! meet. Their price, [`PAD_PRICE`] of a reserve, only makes the problem strictly convex:
+//! the direction is the one the muscles find cheapest.
 use crate::model::{Model, MuscleModels, Workspace};
 
 /// Price of the support at full use relative to a muscle at full activation (see above).
 pub const SUPPORT_PRICE: f64 = 1e-2;
+/// Price of the pad's tangential fractions (a tangential force equal to the normal one)
+/// relative to a muscle at full activation: small enough to leave the direction to the
+/// muscles (10^4 times lower moves it by less than 1e-6 degree, tests/leg/leg_pad.rs), large
+/// enough for the dual kernel's conditioning.
+pub const PAD_PRICE: f64 = 1e-6;
 use crate::muscle::curves::activation_rate;
 use crate::muscle::thelen::{FiberVelocity, Thelen};
 use crate::solver::lp::minimise_max_ratio;
@@ -149,6 +161,14 @@ pub struct StaticOptimization {
     pub support_max: f64,
     /// The support's force this step (N, pushing).
     pub support_force: f64,
+    /// The pad: whether it takes part (fixed for a run: it sets the problem's shape), per
+    /// tangential direction the generalized force per unit fraction of the normal force, and
+    /// the bound of each fraction. Set by the caller.
+    pub pad_enabled: bool,
+    pub pad_columns: [Vec<f64>; 2],
+    pub pad_bound: f64,
+    /// The tangential fractions this step.
+    pub pad_tangential: [f64; 2],
     /// Results.
     pub force: Vec<f64>,
     pub activation: Vec<f64>,
@@ -180,8 +200,8 @@ impl StaticOptimization {
         let nm = model.muscles.len();
         assert_eq!(muscles.len(), nm, "one muscle model per muscle");
         let m = model.n_leg();
-        // Muscles, one reserve per leg coordinate, the support.
-        let n = nm + m + 1;
+        // Muscles, one reserve per leg coordinate, the support, the pad's two.
+        let n = nm + m + 3;
         StaticOptimization {
             muscles,
             solver: DualSolver::new(n, m, Settings::default()).expect("default settings are valid"),
@@ -197,6 +217,10 @@ impl StaticOptimization {
             support_column: vec![0.0; m],
             support_max: 0.0,
             support_force: 0.0,
+            pad_enabled: false,
+            pad_columns: [vec![0.0; m], vec![0.0; m]],
+            pad_bound: 0.0,
+            pad_tangential: [0.0; 2],
             force: vec![0.0; nm],
             activation: vec![0.0; nm],
             fiber_length: vec![0.0; nm],
@@ -259,7 +283,8 @@ impl StaticOptimization {
         // The support's column only when there is one: a variable fixed at 0 would leave an
         // interior-point method no interior.
         let has_support = self.has_support();
-        let n = nm + m + usize::from(has_support);
+        let has_pad = self.has_pad();
+        let n = self.n_variables(nm, m);
         self.bounds(ws, settings, strength);
         let crit = settings.criterion;
         let on_act = crit.on_activation();
@@ -332,6 +357,22 @@ impl StaticOptimization {
             self.weights[j] = SUPPORT_PRICE * wres;
             self.scale[j] = f64::INFINITY;
         }
+        if has_pad {
+            let j0 = nm + m + usize::from(has_support);
+            for (k, column) in self.pad_columns.iter().enumerate() {
+                let j = j0 + k;
+                self.a[j * m..(j + 1) * m].copy_from_slice(column);
+                let b = if self.pad_bound.is_finite() {
+                    self.pad_bound.max(0.0)
+                } else {
+                    0.0
+                };
+                self.lower[j] = -b;
+                self.upper[j] = b;
+                self.weights[j] = PAD_PRICE * wres;
+                self.scale[j] = f64::INFINITY;
+            }
+        }
         let prob = Problem::new(
             m,
             n,
@@ -392,6 +433,12 @@ impl StaticOptimization {
         } else {
             0.0
         };
+        self.pad_tangential = if has_pad {
+            let j0 = nm + m + usize::from(has_support);
+            [x[j0], x[j0 + 1]]
+        } else {
+            [0.0; 2]
+        };
         for c in 0..m {
             self.reserve[c] = x[nm + c] * settings.reserve_torque;
             if self.reserve[c].abs() >= settings.reserve_tolerance {
@@ -405,7 +452,7 @@ impl StaticOptimization {
     /// kernel against an independent solver.
     pub fn last_problem(&self, model: &Model) -> (Problem<'_>, &[f64]) {
         let m = model.n_leg();
-        let n = self.muscles.len() + m + usize::from(self.has_support());
+        let n = self.n_variables(self.muscles.len(), m);
         (
             Problem::new(
                 m,
@@ -420,7 +467,8 @@ impl StaticOptimization {
     }
 
     /// The last solution in the solver's variables (activations or forces, then reserves
-    /// over `reserve_torque`, then the support's fraction of `support_max`).
+    /// over `reserve_torque`, then the support's fraction of `support_max`, then the pad's
+    /// tangential fractions).
     pub fn last_x(&self) -> &[f64] {
         self.solver.x()
     }
@@ -431,14 +479,24 @@ impl StaticOptimization {
         self.solver.lambda()
     }
 
-    /// Whether the support takes part (`support_max` positive): set `support_max` before a
-    /// warm start is put back, so the shape matches.
+    /// Whether the support takes part (`support_max` positive): set `support_max` (and
+    /// `pad_bound`) before a warm start is put back, so the shape matches.
     pub fn has_support(&self) -> bool {
         self.support_max > 0.0 && self.support_max.is_finite()
     }
 
+    /// Whether the pad takes part (`pad_enabled`).
+    pub fn has_pad(&self) -> bool {
+        self.pad_enabled
+    }
+
+    /// Variables of this step's problem: muscles, reserves, the support and the pad's.
+    fn n_variables(&self, nm: usize, m: usize) -> usize {
+        nm + m + usize::from(self.has_support()) + 2 * usize::from(self.has_pad())
+    }
+
     pub fn set_warm_start(&mut self, lambda: &[f64]) -> Result<(), &'static str> {
-        let n = self.muscles.len() + lambda.len() + usize::from(self.has_support());
+        let n = self.n_variables(self.muscles.len(), lambda.len());
         self.solver.set_lambda(n, lambda)
     }
 }

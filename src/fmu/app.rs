@@ -37,7 +37,7 @@ pub struct State {
 /// little-endian, f64 as IEEE bit patterns, so a round trip is bit for bit). The glue's
 /// envelope (`fmi::fmustate`) adds a CRC-32 over all of it; what decodes is validated here.
 const STATE_MAGIC: &[u8; 8] = b"MYOFMUST";
-const STATE_VERSION: u32 = 7;
+const STATE_VERSION: u32 = 8;
 
 /// The Real inputs and parameters, role by role, as places in a [`State`]: one list for both
 /// directions of the value dispatch.
@@ -76,6 +76,9 @@ macro_rules! real_slots {
             Role::SeatPoint(k) => $($ref)+ p.seat.point[k],
             Role::SeatNormal(k) => $($ref)+ p.seat.normal[k],
             Role::SeatMaxForce => $($ref)+ p.seat.max_force,
+            Role::PadNormal(k) => $($ref)+ i.pad.normal[k],
+            Role::PadNormalForce => $($ref)+ i.pad.normal_force,
+            Role::PadFriction => $($ref)+ i.pad.friction,
             _ => return None,
         })
     }};
@@ -154,6 +157,9 @@ impl State {
             Role::ContactPitchError => o.contact_pitch_error,
             Role::SeatForce => o.seat_force,
             Role::SeatForceVector(k) => o.seat_force_vector[k],
+            Role::FootForceApplied(k) => o.foot_force[k],
+            Role::FootForceAngle => o.foot_force_angle,
+            Role::FootForceLateral => o.foot_force_lateral,
             r => return self.input_or_param(r),
         })
     }
@@ -174,6 +180,7 @@ impl State {
             Role::Exertion => p.exertion as i32,
             Role::WarningStatus => self.warnings_as_ok as i32,
             Role::MotionInput => p.motion_input as i32,
+            Role::FootLoad => p.foot_load as i32,
             _ => return None,
         })
     }
@@ -189,6 +196,7 @@ impl State {
             Role::FatigueModel => p.fatigue_model = x.try_into()?,
             Role::Exertion => p.exertion = x.try_into()?,
             Role::MotionInput => p.motion_input = x.try_into()?,
+            Role::FootLoad => p.foot_load = x.try_into()?,
             Role::WarningStatus => {
                 self.warnings_as_ok = match x {
                     0 => false,
@@ -792,6 +800,8 @@ mod tests {
         p.capacity.mode = crate::capacity::CapacityMode::KeepTask;
         p.fatigue_model = crate::fatigue::FatigueModel::ThreeCompartment;
         p.exertion = crate::leg::Exertion::Maximal;
+        p.motion_input = crate::leg::MotionInput::FootContact;
+        p.foot_load = crate::leg::FootLoad::Chosen;
         let o = &mut s.outputs;
         let mut finite = 0.125;
         for v in [

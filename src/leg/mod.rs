@@ -95,6 +95,53 @@ pub struct Inputs {
     pub exertion: Vec<f64>,
     /// The foot's target under `MotionInput::FootContact`.
     pub contact: ContactTarget,
+    /// The pad under `FootLoad::Chosen`.
+    pub pad: PadInputs,
+}
+
+/// Where the foot load comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FootLoad {
+    /// 0: the `Inputs::load` as given.
+    #[default]
+    Inputs = 0,
+    /// 1: the leg chooses its foot force on a pad (`Inputs::pad`): the normal part given, the
+    /// tangential part within the friction pyramid chosen with the muscle forces by the
+    /// static optimisation's criterion (the minimal-activity direction of the pedal-force
+    /// study, its eq. 10, under criterion 2).
+    Chosen = 1,
+}
+
+impl TryFrom<i32> for FootLoad {
+    type Error = String;
+    fn try_from(v: i32) -> Result<Self, String> {
+        match v {
+            0 => Ok(FootLoad::Inputs),
+            1 => Ok(FootLoad::Chosen),
+            _ => Err(format!(
+                "foot_load = {v}: 0 (inputs) or 1 (chosen by the leg)"
+            )),
+        }
+    }
+}
+
+/// The pad the foot presses under `FootLoad::Chosen`: its normal (ground, into the pad;
+/// normalised when used), the normal force the foot presses with (N), Coulomb friction.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PadInputs {
+    pub normal: [f64; 3],
+    pub normal_force: f64,
+    pub friction: f64,
+}
+
+impl Default for PadInputs {
+    fn default() -> Self {
+        PadInputs {
+            normal: [1.0, 0.0, 0.0],
+            normal_force: 0.0,
+            friction: 0.6,
+        }
+    }
 }
 
 /// A seat under the thigh: a pushing-only force on the femur at `point` (femur frame, m)
@@ -122,6 +169,7 @@ impl Default for Seat {
 pub struct Params {
     pub motion_input: MotionInput,
     pub seat: Seat,
+    pub foot_load: FootLoad,
     pub derivatives: Derivatives,
     pub so: SoSettings,
     pub capacity: CapacitySettings,
@@ -151,6 +199,12 @@ pub struct Outputs {
     /// The seat's push along its normal (N) and as a vector in ground.
     pub seat_force: f64,
     pub seat_force_vector: [f64; 3],
+    /// The force the foot applies on the pad (ground, N; minus the load on the foot), its
+    /// angle from the pad normal in the pelvis' sagittal plane and its lateral deviation from
+    /// the normal (rad; see `Leg::pad_direction`). Zero under `FootLoad::Inputs`.
+    pub foot_force: [f64; 3],
+    pub foot_force_angle: f64,
+    pub foot_force_lateral: f64,
     /// Inverse dynamics per leg coordinate; geometry per muscle (moment arms muscle-major).
     pub tau: Vec<f64>,
     pub length: Vec<f64>,
@@ -197,6 +251,9 @@ impl Outputs {
             out_of_reach: _,
             seat_force,
             seat_force_vector,
+            foot_force,
+            foot_force_angle,
+            foot_force_lateral,
             tau,
             length,
             speed,
@@ -223,7 +280,7 @@ impl Outputs {
             fatigue,
             ph,
         } = self;
-        let arrays: [&[f64]; 24] = [
+        let arrays: [&[f64]; 26] = [
             leg_q,
             leg_qd,
             leg_qdd,
@@ -246,6 +303,8 @@ impl Outputs {
             fatigue,
             ph,
             &[*contact_position_error, *contact_pitch_error, *seat_force],
+            foot_force,
+            &[*foot_force_angle, *foot_force_lateral],
             &[*hip_axis_max_torque, *torque_ratio_max, *qdd_ratio_max],
             &[*foot_max_force, *foot_max_acceleration],
         ];
@@ -352,6 +411,10 @@ pub struct Leg {
     contact: Result<FootContact, String>,
     /// The femur the seat holds (`femur_<side>`), if the model has it.
     femur: Option<usize>,
+    /// The foot load of this step (the input, or the pad's choice) and the pad's frame
+    /// (point, normal, sagittal and lateral tangents; ground).
+    load: ExternalLoad,
+    pad_frame: [nalgebra::Vector3<f64>; 4],
     /// The coordinates, speeds and accelerations of this step (inputs, solved or estimated).
     q: Vec<f64>,
     qd: Vec<f64>,
@@ -379,6 +442,8 @@ impl Leg {
             strength_eff: vec![1.0; nm],
             contact: FootContact::new(&model),
             femur: model.body_index(&format!("femur_{}", model.side)),
+            load: ExternalLoad::default(),
+            pad_frame: [nalgebra::Vector3::zeros(); 4],
             q: vec![0.0; nc],
             qd: vec![0.0; nc],
             qdd: vec![0.0; nc],
@@ -390,6 +455,12 @@ impl Leg {
 
     pub fn model(&self) -> &Model {
         &self.model
+    }
+
+    /// The static optimisation of the last evaluation (its problem and solution, e.g. to
+    /// check them against an independent solver).
+    pub fn static_optimization(&self) -> &StaticOptimization {
+        &self.so
     }
 
     /// Inputs at rest: zeros, capacity directions "not asked" (zero).
@@ -408,6 +479,7 @@ impl Leg {
             capacity,
             exertion: vec![0.0; self.model.n_leg()],
             contact: ContactTarget::default(),
+            pad: PadInputs::default(),
         }
     }
 
@@ -418,6 +490,7 @@ impl Leg {
         Params {
             motion_input: MotionInput::Joints,
             seat: Seat::default(),
+            foot_load: FootLoad::Inputs,
             derivatives: Derivatives::Inputs,
             so: SoSettings::default(),
             capacity: CapacitySettings::new(&self.model),
@@ -445,6 +518,9 @@ impl Leg {
             out_of_reach: false,
             seat_force: 0.0,
             seat_force_vector: [0.0; 3],
+            foot_force: [0.0; 3],
+            foot_force_angle: 0.0,
+            foot_force_lateral: 0.0,
             tau: vec![0.0; nl],
             length: vec![0.0; nm],
             speed: vec![0.0; nm],
@@ -511,6 +587,7 @@ impl Leg {
             && seat.max_force > 0.0
             && nalgebra::Vector3::from(seat.normal).norm() > 0.0;
         self.so.support_max = if usable { seat.max_force } else { 0.0 };
+        self.so.pad_enabled = params.foot_load == FootLoad::Chosen;
         for (i, p) in params.three_compartment.iter().enumerate() {
             let _ = self.fatigue.set_three_compartment_params(i, *p);
         }
@@ -587,8 +664,19 @@ impl Leg {
     ) -> Result<Report, StepError> {
         let mut report = Report::default();
         self.motion(time, inputs, params, memory, out, &mut report)?;
-        self.model
-            .evaluate(&mut self.ws, &self.q, &self.qd, &self.qdd, &inputs.load);
+        self.load = inputs.load;
+        if params.foot_load == FootLoad::Chosen {
+            // The pad's normal push is known: it goes into the inverse dynamics; the
+            // tangential part is the static optimisation's to choose.
+            self.model
+                .kinematics(&mut self.ws, &self.q, &self.qd, &self.qdd);
+            self.pad_geometry(&inputs.pad, params);
+            self.model.muscle_geometry(&mut self.ws, &self.q, &self.qd);
+            self.model.inverse_dynamics(&mut self.ws, &self.load);
+        } else {
+            self.model
+                .evaluate(&mut self.ws, &self.q, &self.qd, &self.qdd, &self.load);
+        }
         // Fatigue of the current state: its capacity scales the active forces of this step.
         self.fatigue.capacity_into(&mut out.fatigue);
         out.ph.copy_from_slice(self.fatigue.ph());
@@ -751,6 +839,9 @@ impl Leg {
                 criterion: params.so.criterion,
             });
         }
+        if params.foot_load == FootLoad::Chosen {
+            self.pad_force(out);
+        }
         self.model.joint_reactions(&mut self.ws, &self.so.force);
         out.seat_force = self.so.support_force;
         out.seat_force_vector = [0.0; 3];
@@ -782,6 +873,76 @@ impl Leg {
         report.became_infeasible = out.feasible && !self.so.feasible;
         out.feasible = self.so.feasible;
         Ok(())
+    }
+
+    /// The pad's frame at the foot point and the load of its normal push into `self.load`;
+    /// the tangential columns and bounds into the static optimisation.
+    fn pad_geometry(&mut self, pad: &PadInputs, params: &Params) {
+        use nalgebra::Vector3;
+        let foot = self.model.foot_body();
+        let b = &self.ws.bodies[foot];
+        let p = b.pos + b.rot * Vector3::from(params.capacity.foot_point);
+        let n = Vector3::from(pad.normal);
+        let n = if n.norm() > 0.0 { n.normalize() } else { n };
+        // Tangents: the lateral one along the pelvis z axis (made normal to n), the other in
+        // the sagittal plane; ground x or y when n lies along the pelvis z axis.
+        let z = self.ws.bodies[0].rot.column(2).into_owned();
+        let mut lat = z - z.dot(&n) * n;
+        if lat.norm() < 1e-9 {
+            lat = Vector3::x() - Vector3::x().dot(&n) * n;
+        }
+        let lat = lat.normalize();
+        let sag = lat.cross(&n);
+        self.pad_frame = [p, n, sag, lat];
+        let normal = pad.normal_force.max(0.0);
+        self.load = ExternalLoad {
+            force: (-normal * n).into(),
+            point: p.into(),
+            torque: [0.0; 3],
+        };
+        let mut jv = [Vector3::zeros(); crate::model::MAX_LEG];
+        let mut jw = jv;
+        crate::model::kinematics::point_jacobian(&self.model, &self.ws, foot, &p, &mut jv, &mut jw);
+        // The pad pushes the foot back with minus the foot's force: a tangential part u N t
+        // of the foot's force asks the muscles for -J^T (u N t) less.
+        for (k, t) in [sag, lat].iter().enumerate() {
+            for (g, v) in self.so.pad_columns[k].iter_mut().zip(&jv) {
+                *g = -normal * v.dot(t);
+            }
+        }
+        // Four faces: |u_sag|, |u_lat| <= mu / sqrt 2, the pyramid whose edges lie on the
+        // Coulomb cone (never more friction than mu).
+        self.so.pad_bound = if normal > 0.0 {
+            pad.friction.max(0.0) / std::f64::consts::SQRT_2
+        } else {
+            0.0
+        };
+    }
+
+    /// After the static optimisation under `FootLoad::Chosen`: the foot force it chose, the
+    /// load on the foot and the inverse dynamics with it (so the reactions, the capacity LPs
+    /// and `tau` see it), and its direction.
+    fn pad_force(&mut self, out: &mut Outputs) {
+        let [p, n, sag, lat] = self.pad_frame;
+        let normal = -self
+            .load
+            .force
+            .iter()
+            .zip(n.iter())
+            .map(|(f, n)| f * n)
+            .sum::<f64>();
+        let [u_sag, u_lat] = self.so.pad_tangential;
+        let f = normal * (n + u_sag * sag + u_lat * lat);
+        self.load = ExternalLoad {
+            force: (-f).into(),
+            point: p.into(),
+            torque: [0.0; 3],
+        };
+        self.model.inverse_dynamics(&mut self.ws, &self.load);
+        out.tau.copy_from_slice(&self.ws.tau);
+        out.foot_force = f.into();
+        let z = self.ws.bodies[0].rot.column(2).into_owned();
+        (out.foot_force_angle, out.foot_force_lateral) = pad_direction(&f, &n, &z);
     }
 
     /// The seat's generalized force per newton into the static optimisation (its column), and
@@ -848,7 +1009,7 @@ impl Leg {
         let status = self.cap.compute(
             &self.model,
             &self.ws,
-            &inputs.load,
+            &self.load,
             &inputs.capacity,
             &params.capacity,
             qdd,
@@ -960,6 +1121,26 @@ impl Leg {
             ));
         }
     }
+}
+
+/// The direction of a foot force `f` against the pad normal `n`, with `z` the pelvis z axis
+/// (the normal of its sagittal plane): the signed angle from n to f in the sagittal plane
+/// (both projected onto it; positive about +z, i.e. toes-up for a forward normal) and the
+/// lateral deviation, the angle of f out of that plane less the normal's (positive along +z,
+/// to the right of a right leg). Radians; 0 for a zero force.
+pub fn pad_direction(
+    f: &nalgebra::Vector3<f64>,
+    n: &nalgebra::Vector3<f64>,
+    z: &nalgebra::Vector3<f64>,
+) -> (f64, f64) {
+    if f.norm() == 0.0 || n.norm() == 0.0 {
+        return (0.0, 0.0);
+    }
+    let fs = f - f.dot(z) * z;
+    let ns = n - n.dot(z) * z;
+    let angle = ns.cross(&fs).dot(z).atan2(ns.dot(&fs));
+    let elevation = |v: &nalgebra::Vector3<f64>| (v.dot(z) / v.norm()).clamp(-1.0, 1.0).asin();
+    (angle, elevation(f) - elevation(n))
 }
 
 /// A list written straight into the message (no String built): what `describe` reports.

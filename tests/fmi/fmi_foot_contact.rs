@@ -308,3 +308,80 @@ fn stepping_on_a_contact_target_allocates_nothing() {
     let n = allocations() - before;
     assert_eq!(n, 0, "{n} allocations in 20 steps");
 }
+
+/// The whole pedal interface at once: the posture from the contact target, the thigh on the
+/// seat, the foot force chosen by the leg on the pad. The foot presses with the demanded
+/// normal force, stepping allocates nothing, and a rollback replays bit for bit.
+#[test]
+fn contact_seat_and_chosen_foot_force_together() {
+    use crate::support::alloc_counter::allocations;
+    let mut tg = Target::new();
+    let f = contact_fmu("contact_pad");
+    assert_eq!(f.set_integer(&[vr("foot_load")], &[1]), OK);
+    f.set("seat.max_force", 1000.0);
+    let a = (-15.0f64).to_radians();
+    let pad = |n: f64| -> (Vec<u32>, Vec<f64>) {
+        (
+            [
+                "pad.normal.x",
+                "pad.normal.y",
+                "pad.normal.z",
+                "pad.normal_force",
+            ]
+            .map(vr)
+            .to_vec(),
+            vec![a.cos(), a.sin(), 0.0, n],
+        )
+    };
+    let (vrs, vals) = tg.inputs(0.0);
+    f.setup(0.0);
+    assert_eq!(f.set_real(&vrs, &vals), OK);
+    f.exit_init();
+    let steps: Vec<_> = (0..60)
+        .map(|k| (tg.inputs(k as f64 * 0.01), pad(50.0 + 2.0 * k as f64)))
+        .collect();
+    let outs = output_vrs();
+    let applied = [
+        "foot.applied_force.x",
+        "foot.applied_force.y",
+        "foot.applied_force.z",
+    ]
+    .map(vr);
+    let mut values = vec![0.0; outs.len()];
+    let mut normal = vec![0.0; 60];
+    let mut save: fmi2FMUstate = std::ptr::null_mut();
+    let mut first = Vec::new();
+    let mut n = 0;
+    for (k, ((vrs, vals), (pv, px))) in steps.iter().enumerate() {
+        if k == 30 {
+            unsafe { assert_eq!(fmi2GetFMUstate(f.c, &mut save), OK) };
+        }
+        let before = allocations();
+        assert_eq!(f.set_real(vrs, vals), OK);
+        assert_eq!(f.set_real(pv, px), OK);
+        assert_eq!(f.do_step(k as f64 * 0.01, 0.01), OK, "{:?}", f.messages());
+        let s = unsafe { fmi2GetReal(f.c, outs.as_ptr(), outs.len(), values.as_mut_ptr()) };
+        assert_eq!(s, OK);
+        let mut fv = [0.0; 3];
+        let s = unsafe { fmi2GetReal(f.c, applied.as_ptr(), 3, fv.as_mut_ptr()) };
+        assert_eq!(s, OK);
+        n += allocations() - before;
+        normal[k] = fv[0] * a.cos() + fv[1] * a.sin();
+        if k >= 30 {
+            first.push(bits(&values));
+        }
+    }
+    assert_eq!(n, 0, "{n} allocations in 60 steps");
+    for (k, v) in normal.iter().enumerate() {
+        assert!((v - (50.0 + 2.0 * k as f64)).abs() < 1e-9, "step {k}: {v}");
+    }
+    assert!(f.real("seat.normal_force") > 100.0);
+    unsafe { assert_eq!(fmi2SetFMUstate(f.c, save), OK) };
+    for (k, ((vrs, vals), (pv, px))) in steps.iter().enumerate().skip(30) {
+        assert_eq!(f.set_real(vrs, vals), OK);
+        assert_eq!(f.set_real(pv, px), OK);
+        assert_eq!(f.do_step(k as f64 * 0.01, 0.01), OK);
+        assert_eq!(bits(&f.outputs()), first[k - 30], "step {k}");
+    }
+    unsafe { assert_eq!(fmi2FreeFMUstate(f.c, &mut save), OK) };
+}

@@ -129,7 +129,9 @@ fn interface_names_follow_the_model() {
     // leg.q/qd/qdd, the two contact errors and out_of_reach; the seat's push and its vector.
     let motion = 3 * nl + 3;
     let seat = 4;
-    assert_eq!(outputs, so + capacity + fatigue + motion + seat);
+    // The foot force the leg chose and its two angles.
+    let pad = 5;
+    assert_eq!(outputs, so + capacity + fatigue + motion + seat + pad);
     for n in [
         "motion_input",
         "contact.position.x",
@@ -141,6 +143,13 @@ fn interface_names_follow_the_model() {
         "seat.max_force",
         "seat.normal_force",
         "seat.force.z",
+        "foot_load",
+        "pad.normal.x",
+        "pad.normal_force",
+        "pad.friction",
+        "foot.applied_force.y",
+        "foot.applied_force_angle",
+        "foot.applied_force_lateral",
     ] {
         assert!(has(n), "{n}");
     }

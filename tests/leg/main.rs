@@ -4,4 +4,5 @@
 mod support;
 
 mod leg_memory;
+mod leg_pad;
 mod leg_seat;

@@ -1,0 +1,167 @@
+//! The foot force chosen by the leg (issue 13 part 1): pressing a pad with a given normal
+//! force, the tangential part chosen with the muscles. Every criterion solves; the force meets
+//! the normal force and the friction pyramid; the torques balance; an independent Clarabel
+//! solve of the same problem gives the same direction.
+use myofmu::analysis::Criterion;
+use myofmu::leg::{pad_direction, FootLoad, Inputs, Leg, Outputs, Params};
+use myofmu::model::Model;
+use myofmu::solver::reference::{reference_settings, solve_power_reference};
+use nalgebra::Vector3;
+
+/// The clutch pedal's travel direction (15 deg below the horizontal, forward).
+fn pedal_normal() -> [f64; 3] {
+    let a = (-15.0f64).to_radians();
+    [a.cos(), a.sin(), 0.0]
+}
+
+fn leg() -> Leg {
+    Leg::new(Model::from_json(myofmu::fmu::EMBEDDED_MODEL).unwrap()).unwrap()
+}
+
+/// A seated driver with the foot on the pedal, halfway down.
+fn pressing(leg: &Leg, normal_force: f64, friction: f64) -> Inputs {
+    let mut i = leg.inputs();
+    let m = leg.model();
+    for (name, v) in [
+        ("pelvis_tilt", -0.2),
+        ("pelvis_ty", 0.4),
+        ("hip_flexion_r", 1.9),
+        ("knee_angle_r", -1.0),
+        ("ankle_angle_r", -0.1),
+    ] {
+        i.q[m.coordinate_index(name).unwrap()] = v;
+    }
+    i.pad.normal = pedal_normal();
+    i.pad.normal_force = normal_force;
+    i.pad.friction = friction;
+    i
+}
+
+fn run(leg: &mut Leg, criterion: Criterion, inputs: &Inputs) -> (Params, Outputs) {
+    let mut params = leg.params();
+    params.foot_load = FootLoad::Chosen;
+    params.so.criterion = criterion;
+    params.capacity.foot_point = [0.16, -0.02, 0.0];
+    leg.configure(&params);
+    let (mut mem, mut out) = (leg.memory(), leg.outputs());
+    leg.evaluate(0.0, inputs, &params, &mut mem, &mut out)
+        .unwrap();
+    (params, out)
+}
+
+#[test]
+fn every_criterion_presses_with_the_normal_force_inside_the_pyramid_and_balances() {
+    let mut l = leg();
+    let inputs = pressing(&l, 150.0, 0.6);
+    let n = Vector3::from(pedal_normal());
+    for c in 1..=6 {
+        let crit = Criterion::try_from(c).unwrap();
+        let (_, out) = run(&mut l, crit, &inputs);
+        let f = Vector3::from(out.foot_force);
+        assert!(
+            (f.dot(&n) - 150.0).abs() < 1e-9,
+            "criterion {c}: normal {}",
+            f.dot(&n)
+        );
+        let t = f - f.dot(&n) * n;
+        let [us, ul] = l.static_optimization().pad_tangential;
+        let bound = 0.6 / 2f64.sqrt() * (1.0 + 1e-9);
+        assert!(
+            us.abs() <= bound && ul.abs() <= bound,
+            "criterion {c}: {us} {ul}"
+        );
+        assert!(t.norm() <= 0.6 * 150.0 * (1.0 + 1e-9));
+        // R f + reserves = tau, tau the inverse dynamics with the chosen force on the pad.
+        let m = l.model();
+        let nl = m.n_leg();
+        for k in 0..nl {
+            let sum: f64 = (0..m.muscles.len())
+                .map(|i| out.moment_arm[i * nl + k] * out.force[i])
+                .sum::<f64>()
+                + out.reserve[k];
+            assert!(
+                (sum - out.tau[k]).abs() < 1e-6,
+                "criterion {c} coordinate {k}: {sum} vs {}",
+                out.tau[k]
+            );
+        }
+        let angle = out.foot_force_angle.to_degrees();
+        let lateral = out.foot_force_lateral.to_degrees();
+        eprintln!(
+            "criterion {c}: foot force ({:.1}, {:.1}, {:.1}) N, {angle:.2} deg from the normal in the sagittal plane, {lateral:.2} deg lateral; feasible {}",
+            f[0], f[1], f[2], out.feasible
+        );
+        assert!(out.foot_force_angle.is_finite() && out.foot_force_lateral.is_finite());
+    }
+    // Without friction the force is the normal force.
+    let frictionless = pressing(&l, 150.0, 0.0);
+    let (_, out) = run(&mut l, Criterion::SumRelForce2, &frictionless);
+    let f = Vector3::from(out.foot_force);
+    assert!((f - 150.0 * n).norm() < 1e-9);
+    assert!(out.foot_force_angle.abs() < 1e-12 && out.foot_force_lateral.abs() < 1e-12);
+}
+
+/// The kernel's direction against Clarabel's on the same problem (criteria 2 and 5, and the
+/// power cost p = 3), within 0.1 degree (they agree far closer).
+#[test]
+fn an_independent_clarabel_solve_gives_the_same_direction() {
+    let mut l = leg();
+    let inputs = pressing(&l, 150.0, 0.6);
+    let n = Vector3::from(pedal_normal());
+    for (crit, p) in [
+        (Criterion::SumRelForce2, 2.0),
+        (Criterion::SumActivationP, 2.0),
+        (Criterion::SumActivationP, 3.0),
+    ] {
+        let mut params = l.params();
+        params.foot_load = FootLoad::Chosen;
+        params.so.criterion = crit;
+        params.so.activation_exponent = p;
+        params.capacity.foot_point = [0.16, -0.02, 0.0];
+        l.configure(&params);
+        let (mut mem, mut out) = (l.memory(), l.outputs());
+        l.evaluate(0.0, &inputs, &params, &mut mem, &mut out)
+            .unwrap();
+        let so = l.static_optimization();
+        let (prob, w) = so.last_problem(l.model());
+        let wmax = w.iter().cloned().fold(0.0, f64::max);
+        let w: Vec<f64> = w.iter().map(|v| v / wmax).collect();
+        let r = solve_power_reference(&prob, &w, p, reference_settings());
+        assert!(r.status.is_solved(), "{:?}", r.status);
+        // The pad's two tangential fractions are the last variables.
+        let k = prob.n - 2;
+        let (x, y) = (&so.last_x()[k..], &r.x[k..]);
+        let (a, b) = ((x[0], x[1]), (y[0], y[1]));
+        // Directions n + u_s s + u_l l (s, l unit, normal to n and each other): the angle
+        // between the two, to first order.
+        let angle = ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt()
+            / (1.0 + a.0 * a.0 + a.1 * a.1).sqrt();
+        eprintln!(
+            "criterion {} p {p}: tangential fractions kernel ({:.6}, {:.6}), Clarabel ({:.6}, {:.6}); {:.2e} deg apart",
+            crit as i32, a.0, a.1, b.0, b.1, angle.to_degrees()
+        );
+        assert!(angle.to_degrees() < 0.1);
+        // The pad's price only makes the problem strictly convex: with it 10^4 times lower
+        // the direction moves by far less than 0.1 degree.
+        let mut w2 = w.clone();
+        w2[k] *= 1e-4;
+        w2[k + 1] *= 1e-4;
+        let r2 = solve_power_reference(&prob, &w2, p, reference_settings());
+        assert!(r2.status.is_solved());
+        let c = (r2.x[k], r2.x[k + 1]);
+        let moved = ((a.0 - c.0).powi(2) + (a.1 - c.1).powi(2)).sqrt()
+            / (1.0 + a.0 * a.0 + a.1 * a.1).sqrt();
+        eprintln!(
+            "  with the pad's price 1e-4 of PAD_PRICE: {:.2e} deg away",
+            moved.to_degrees()
+        );
+        assert!(moved.to_degrees() < 0.1);
+        // The outputs say the direction of the force the kernel chose.
+        let z = Vector3::z();
+        let (sag, lat) = pad_direction(&Vector3::from(out.foot_force), &n, &z);
+        assert!(
+            (sag - out.foot_force_angle).abs() < 1e-12
+                && (lat - out.foot_force_lateral).abs() < 1e-12
+        );
+    }
+}

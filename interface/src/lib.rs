@@ -239,6 +239,8 @@ pub enum Role {
     FootForceApplied(usize),
     FootForceAngle,
     FootForceLateral,
+    PadMaxForce,
+    PadDemand,
 }
 
 /// Names of the muscle groups of the `strength_scale.<group>` parameters, in the order of
@@ -355,6 +357,7 @@ impl Role {
             | Role::CapacityFeasible => Some(Deps { task: true, ..all }),
             Role::SeatForce | Role::SeatForceVector(_) => Some(all),
             Role::FootForceApplied(_) | Role::FootForceAngle | Role::FootForceLateral => Some(all),
+            Role::PadMaxForce | Role::PadDemand => Some(all),
             // Fatigue is a state: it changes across fmi2DoStep, not with this step's inputs.
             Role::Fatigue(_) | Role::Ph(_) => Some(none),
             _ => None,
@@ -666,6 +669,12 @@ fn pad_variables(t: &mut Table) {
         "foot_load = 1: angle from pad.normal to the applied force in the pelvis' sagittal plane (both projected onto it; rad, positive about the pelvis z axis)".into());
     t.output("foot.applied_force_lateral".into(), Role::FootForceLateral, bounds::LEG_ANGLE, "rad",
         "foot_load = 1: lateral deviation: the applied force's angle out of the sagittal plane less the normal's (rad, positive along the pelvis z axis)".into());
+    t.output("pad.max_normal_force".into(), Role::PadMaxForce, bounds::FORCE, "N",
+        "foot_load = 1: the largest normal force the leg can press on the pad at this posture, the tangential part free in the friction pyramid (N; an LP over the static optimisation's force bounds, the leg's own dynamics carried)".into())
+        .min = 0.0;
+    t.output("pad.demand".into(), Role::PadDemand, 1e3, "1",
+        "foot_load = 1: pad.normal_force as a fraction of pad.max_normal_force (above 1: the muscles cannot, reserves take the rest and feasible turns false; 1000 when the leg can press nothing)".into())
+        .min = 0.0;
 }
 
 /// The seat under the thigh: where and how it pushes, and its force.

@@ -148,6 +148,9 @@ pub struct CapacityOutputs {
     pub foot_max_force: f64,
     /// Largest acceleration (m/s²) of the foot point along `foot_direction`, foot unloaded.
     pub foot_max_acceleration: f64,
+    /// Largest normal force (N) the foot can press on the pad (`CapacityWorkspace::pad`),
+    /// the tangential part free in the friction pyramid; 0 without a pad.
+    pub pad_max_force: f64,
     pub capacity_feasible: bool,
     /// The foot force or acceleration reached its cap (singular posture).
     pub foot_singular: bool,
@@ -180,6 +183,8 @@ pub enum Slot {
     QddRatio,
     FootForce,
     FootAcceleration,
+    /// Largest normal force on the pad, the tangential part free in the friction pyramid.
+    PadForce,
 }
 
 impl Slot {
@@ -194,11 +199,12 @@ impl Slot {
             Slot::QddRatio => 4 * n_leg + 2,
             Slot::FootForce => 4 * n_leg + 3,
             Slot::FootAcceleration => 4 * n_leg + 4,
+            Slot::PadForce => 4 * n_leg + 5,
         }
     }
 
     pub fn count(n_leg: usize) -> usize {
-        4 * n_leg + 5
+        4 * n_leg + 6
     }
 
     /// The slot at position `k` of [`Slot::index`] (`None` past the last).
@@ -215,6 +221,7 @@ impl Slot {
                 Slot::QddRatio,
                 Slot::FootForce,
                 Slot::FootAcceleration,
+                Slot::PadForce,
             ]
             .get(k - 4 * n)
             .copied()?,
@@ -253,6 +260,9 @@ pub struct CapacityWorkspace {
     /// the step (the seat under the thigh, as the static optimisation chose it): the muscles
     /// need only `tau_id − support` in every LP. Zero by default.
     pub support: [f64; MAX_LEG],
+    /// The pad the foot presses, set by the caller for the step: its normal (ground, unit)
+    /// and friction coefficient; `None`: no pad LP.
+    pub pad: Option<([f64; 3], f64)>,
     chol: MassMatrix,
     /// `M⁻¹ R` per muscle (column-major `n_leg × n_muscles`).
     g: Vec<f64>,
@@ -337,7 +347,8 @@ impl Capacity {
 
     pub fn workspace(&self) -> CapacityWorkspace {
         let (nl, nm) = (self.n_leg, self.n_muscles);
-        let nv = nm + 1;
+        // The muscles and the LPs' extra columns (one scalar, or the pad's four generators).
+        let nv = nm + 4;
         CapacityWorkspace {
             f_min: vec![0.0; nm],
             f_max: vec![0.0; nm],
@@ -353,6 +364,7 @@ impl Capacity {
             bias: vec![0.0; nl],
             tau_own: vec![0.0; nl],
             support: [0.0; MAX_LEG],
+            pad: None,
             chol: [0.0; MAX_LEG * MAX_LEG],
             g: vec![0.0; nl * nm],
             bases: vec![Basis::new(nv); Slot::count(nl)],
@@ -883,10 +895,52 @@ impl Capacity {
                 cws.out.foot_max_acceleration = v;
             }
         }
+        // Largest normal force on the pad: F = Σ β_k g_k over the four edges of the friction
+        // pyramid, g_k = n + μ/√2 (±s ± l), N = Σ β_k; R f = tau_own + Jᵀ F.
+        cws.out.pad_max_force = 0.0;
+        if let Some((normal, mu)) = cws.pad {
+            let n = Vector3::from(normal);
+            let cap = settings.foot_force_cap.abs();
+            if n.norm() > 0.0 && cap.is_finite() {
+                let z = ws.bodies[0].rot.column(2).into_owned();
+                let (sag, lat) = pad_tangents(&n, &z);
+                let e = mu.max(0.0) / std::f64::consts::SQRT_2;
+                fill_muscles(cws, &all[..nl], 4);
+                for (j, &(a, b)) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+                    .iter()
+                    .enumerate()
+                {
+                    let g = n + e * (a * sag + b * lat);
+                    for k in 0..nl {
+                        cws.a[(nm + j) * nl + k] = -jv[k].dot(&g);
+                    }
+                    cws.lower[nm + j] = 0.0;
+                    cws.upper[nm + j] = cap;
+                    cws.c[nm + j] = 1.0;
+                }
+                cws.b[..nl].copy_from_slice(&cws.tau_own);
+                let v = run(cws, &mut st, Slot::PadForce, nl, nm + 4).unwrap_or(0.0);
+                if v >= cap * (1.0 - 1e-9) {
+                    cws.out.foot_singular = true;
+                }
+                cws.out.pad_max_force = v;
+            }
+        }
         st.foot_singular = cws.out.foot_singular;
         cws.out.capacity_feasible = st.feasible;
         st
     }
+}
+
+/// Tangents of a pad with unit normal `n`, `z` the pelvis z axis: the lateral one along z
+/// (made normal to n; ground x when n lies along z) and the sagittal one, `lat × n`.
+pub fn pad_tangents(n: &Vector3<f64>, z: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let mut lat = z - z.dot(n) * n;
+    if lat.norm() < 1e-9 {
+        lat = Vector3::x() - Vector3::x().dot(n) * n;
+    }
+    let lat = lat.normalize();
+    (lat.cross(n), lat)
 }
 
 #[cfg(test)]

@@ -160,6 +160,8 @@ impl State {
             Role::FootForceApplied(k) => o.foot_force[k],
             Role::FootForceAngle => o.foot_force_angle,
             Role::FootForceLateral => o.foot_force_lateral,
+            Role::PadMaxForce => o.pad_max_force,
+            Role::PadDemand => o.pad_demand,
             r => return self.input_or_param(r),
         })
     }

@@ -99,6 +99,9 @@ pub struct Inputs {
     pub pad: PadInputs,
 }
 
+/// `pad.demand` when the leg can press nothing on the pad but is asked to.
+pub const PAD_DEMAND_BEYOND: f64 = 1e3;
+
 /// Where the foot load comes from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum FootLoad {
@@ -205,6 +208,11 @@ pub struct Outputs {
     pub foot_force: [f64; 3],
     pub foot_force_angle: f64,
     pub foot_force_lateral: f64,
+    /// The largest normal force the leg can press on the pad now (N; capacity LP), and the
+    /// demand as a fraction of it (0 without a pad; [`PAD_DEMAND_BEYOND`] when it can press
+    /// nothing but is asked to).
+    pub pad_max_force: f64,
+    pub pad_demand: f64,
     /// Inverse dynamics per leg coordinate; geometry per muscle (moment arms muscle-major).
     pub tau: Vec<f64>,
     pub length: Vec<f64>,
@@ -254,6 +262,8 @@ impl Outputs {
             foot_force,
             foot_force_angle,
             foot_force_lateral,
+            pad_max_force,
+            pad_demand,
             tau,
             length,
             speed,
@@ -304,7 +314,12 @@ impl Outputs {
             ph,
             &[*contact_position_error, *contact_pitch_error, *seat_force],
             foot_force,
-            &[*foot_force_angle, *foot_force_lateral],
+            &[
+                *foot_force_angle,
+                *foot_force_lateral,
+                *pad_max_force,
+                *pad_demand,
+            ],
             &[*hip_axis_max_torque, *torque_ratio_max, *qdd_ratio_max],
             &[*foot_max_force, *foot_max_acceleration],
         ];
@@ -463,6 +478,11 @@ impl Leg {
         &self.so
     }
 
+    /// The capacity LPs' workspace of the last evaluation (their bounds and dynamics).
+    pub fn capacity_workspace(&self) -> &CapacityWorkspace {
+        &self.cws
+    }
+
     /// Inputs at rest: zeros, capacity directions "not asked" (zero).
     pub fn inputs(&self) -> Inputs {
         let nc = self.model.n_coordinates();
@@ -521,6 +541,8 @@ impl Leg {
             foot_force: [0.0; 3],
             foot_force_angle: 0.0,
             foot_force_lateral: 0.0,
+            pad_max_force: 0.0,
+            pad_demand: 0.0,
             tau: vec![0.0; nl],
             length: vec![0.0; nm],
             speed: vec![0.0; nm],
@@ -674,6 +696,7 @@ impl Leg {
             self.model.muscle_geometry(&mut self.ws, &self.q, &self.qd);
             self.model.inverse_dynamics(&mut self.ws, &self.load);
         } else {
+            self.cws.pad = None;
             self.model
                 .evaluate(&mut self.ws, &self.q, &self.qd, &self.qdd, &self.load);
         }
@@ -884,15 +907,8 @@ impl Leg {
         let p = b.pos + b.rot * Vector3::from(params.capacity.foot_point);
         let n = Vector3::from(pad.normal);
         let n = if n.norm() > 0.0 { n.normalize() } else { n };
-        // Tangents: the lateral one along the pelvis z axis (made normal to n), the other in
-        // the sagittal plane; ground x or y when n lies along the pelvis z axis.
         let z = self.ws.bodies[0].rot.column(2).into_owned();
-        let mut lat = z - z.dot(&n) * n;
-        if lat.norm() < 1e-9 {
-            lat = Vector3::x() - Vector3::x().dot(&n) * n;
-        }
-        let lat = lat.normalize();
-        let sag = lat.cross(&n);
+        let (sag, lat) = crate::capacity::pad_tangents(&n, &z);
         self.pad_frame = [p, n, sag, lat];
         let normal = pad.normal_force.max(0.0);
         self.load = ExternalLoad {
@@ -917,6 +933,7 @@ impl Leg {
         } else {
             0.0
         };
+        self.cws.pad = Some((n.into(), pad.friction));
     }
 
     /// After the static optimisation under `FootLoad::Chosen`: the foot force it chose, the
@@ -1025,6 +1042,20 @@ impl Leg {
         out.qdd_ratio_max = o.qdd_ratio_max;
         out.foot_max_force = o.foot_max_force;
         out.foot_max_acceleration = o.foot_max_acceleration;
+        out.pad_max_force = o.pad_max_force;
+        out.pad_demand = match self.cws.pad {
+            None => 0.0,
+            Some(_) => {
+                let demand = inputs.pad.normal_force.max(0.0);
+                if o.pad_max_force > 0.0 {
+                    demand / o.pad_max_force
+                } else if demand > 0.0 {
+                    PAD_DEMAND_BEYOND
+                } else {
+                    0.0
+                }
+            }
+        };
         status
     }
 
@@ -1100,6 +1131,7 @@ impl Leg {
                         Slot::QddRatio => write!(f, " qdd_ratio.max ({status:?})"),
                         Slot::FootForce => write!(f, " foot.max_force ({status:?})"),
                         Slot::FootAcceleration => write!(f, " foot.max_acceleration ({status:?})"),
+                        Slot::PadForce => write!(f, " pad.max_normal_force ({status:?})"),
                     }?;
                 }
                 Ok(())

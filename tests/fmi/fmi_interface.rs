@@ -129,8 +129,8 @@ fn interface_names_follow_the_model() {
     // leg.q/qd/qdd, the two contact errors and out_of_reach; the seat's push and its vector.
     let motion = 3 * nl + 3;
     let seat = 4;
-    // The foot force the leg chose and its two angles.
-    let pad = 5;
+    // The foot force the leg chose, its two angles, the largest normal force, the demand.
+    let pad = 7;
     assert_eq!(outputs, so + capacity + fatigue + motion + seat + pad);
     for n in [
         "motion_input",
@@ -150,6 +150,8 @@ fn interface_names_follow_the_model() {
         "foot.applied_force.y",
         "foot.applied_force_angle",
         "foot.applied_force_lateral",
+        "pad.max_normal_force",
+        "pad.demand",
     ] {
         assert!(has(n), "{n}");
     }

@@ -165,3 +165,80 @@ fn an_independent_clarabel_solve_gives_the_same_direction() {
         );
     }
 }
+
+/// The largest normal force (issue 13 part 2) is what the static optimisation can meet: 95%
+/// of it is pressed with the muscles alone, 105% needs reserves (feasible false) and every
+/// output stays finite; Clarabel's LP on the same bounds, dynamics and pyramid agrees.
+#[test]
+fn the_largest_normal_force_is_what_the_muscles_can_press() {
+    use myofmu::capacity::pad_tangents;
+    use myofmu::model::kinematics::point_jacobian;
+    use myofmu::model::{Workspace, MAX_LEG};
+    use myofmu::solver::lp::maximise_linear;
+    use myofmu::solver::Problem;
+    let mut l = leg();
+    let probe = pressing(&l, 10.0, 0.6);
+    let (_, out) = run(&mut l, Criterion::SumActivationP, &probe);
+    let max = out.pad_max_force;
+    assert!(max > 100.0 && max < 1e4, "{max}");
+    assert!((out.pad_demand - 10.0 / max).abs() < 1e-12);
+
+    // Clarabel on the same LP: maximise N = Σ β_k, R f − Σ β_k Jᵀ g_k = tau_own.
+    let cws = l.capacity_workspace();
+    let m = l.model();
+    let (nl, nm) = (m.n_leg(), m.muscles.len());
+    let mut ws = Workspace::new(m);
+    m.kinematics(&mut ws, &probe.q, &probe.qd, &probe.qdd);
+    let foot = m.body_index("calcn_r").unwrap();
+    let p = m.point_in_ground(&ws, foot, &[0.16, -0.02, 0.0]);
+    let mut jv = [Vector3::zeros(); MAX_LEG];
+    let mut jw = jv;
+    point_jacobian(m, &ws, foot, &p, &mut jv, &mut jw);
+    let n = Vector3::from(pedal_normal());
+    let (sag, lat) = pad_tangents(&n, &ws.bodies[0].rot.column(2).into_owned());
+    let e = 0.6 / 2f64.sqrt();
+    let nv = nm + 4;
+    let mut a = vec![0.0; nl * nv];
+    let (mut lo, mut hi, mut c) = (vec![0.0; nv], vec![0.0; nv], vec![0.0; nv]);
+    for i in 0..nm {
+        for k in 0..nl {
+            a[i * nl + k] = out.moment_arm[i * nl + k];
+        }
+        lo[i] = cws.f_min[i];
+        hi[i] = cws.f_max[i];
+    }
+    for (j, &(x, y)) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+        .iter()
+        .enumerate()
+    {
+        let g = n + e * (x * sag + y * lat);
+        for k in 0..nl {
+            a[(nm + j) * nl + k] = -jv[k].dot(&g);
+        }
+        hi[nm + j] = 1e5;
+        c[nm + j] = 1.0;
+    }
+    let prob = Problem::new(nl, nv, &a, &cws.tau_own, &lo, &hi);
+    let r = maximise_linear(&c, &prob, myofmu::solver::reference::reference_settings());
+    assert!(r.status.is_solved(), "{:?}", r.status);
+    eprintln!(
+        "largest normal force on the pad: kernel {max:.6} N, Clarabel {:.6} N",
+        r.objective
+    );
+    assert!((r.objective - max).abs() < 1e-6 * max);
+
+    for (frac, feasible) in [(0.95, true), (1.05, false)] {
+        let inputs = pressing(&l, frac * max, 0.6);
+        let (params, out) = run(&mut l, Criterion::SumActivationP, &inputs);
+        let worst = out.reserve.iter().fold(0.0f64, |a, r| a.max(r.abs()));
+        eprintln!(
+            "pressing {:.0}% of it: largest reserve {worst:.3} N m, feasible {}",
+            100.0 * frac,
+            out.feasible
+        );
+        assert_eq!(out.feasible, feasible, "{frac}");
+        assert_eq!(worst < params.so.reserve_tolerance, feasible);
+        assert!((out.pad_demand - frac).abs() < 1e-3);
+        assert!(out.all_finite());
+    }
+}

@@ -81,11 +81,15 @@ def test_inputs_are_the_public_interface(md):
     inputs = {v.name: v for v in md.modelVariables if v.causality == "input"}
     motion = set(cm.input_names())
     assert motion <= set(inputs)
-    # Besides the motion and foot load: the capacity and exertion task inputs.
-    task = set(inputs) - motion
-    assert task and all(n.startswith("task.") for n in task), sorted(task)[:8]
+    # Besides the motion and foot load: the capacity and exertion task inputs, the foot
+    # contact target (motion_input = 1) and the pad (foot_load = 1).
+    rest = set(inputs) - motion
+    assert rest and all(n.startswith(("task.", "contact.", "pad.")) for n in rest), sorted(rest)[:8]
     assert {"task.hip_axis.z", "task.foot_direction.y", "task.exertion.hip_flexion_r",
-            "task.torque_ratio.knee_angle_r", "task.qdd_ratio.ankle_angle_r"} <= task
+            "task.torque_ratio.knee_angle_r", "task.qdd_ratio.ankle_angle_r"} <= rest
+    assert {f"contact.{k}.{a}" for k in ("position", "velocity", "acceleration") for a in "xyz"} <= rest
+    assert {"contact.pitch", "contact.pitch_rate", "contact.pitch_acceleration"} <= rest
+    assert {"pad.normal.x", "pad.normal.y", "pad.normal.z", "pad.normal_force", "pad.friction"} <= rest
     assert all(v.type == "Real" for v in inputs.values())
 
 

@@ -198,7 +198,8 @@ fn main() {
         stepFinished: None,
         componentEnvironment: std::ptr::null_mut(),
     };
-    for mode in [0, 1] {
+    // motion_input; then with the seat, the foot force chosen on a pad and the polygon.
+    for (mode, pad, polygon) in [(0, 0, 0), (1, 0, 0), (1, 1, 0), (1, 1, 1)] {
         let mut in_vr: Vec<u32> = Vec::new();
         let mut rows: Vec<Vec<f64>> = Vec::new();
         if mode == 0 {
@@ -250,8 +251,26 @@ fn main() {
                     0,
                 );
                 assert!(!c.is_null());
-                let r = vr("motion_input");
-                assert_eq!(fmi2SetInteger(c, &r, 1, &mode), fmi2Status_fmi2OK);
+                for (name, v) in [
+                    ("motion_input", mode),
+                    ("foot_load", pad),
+                    ("capacity_polygon", polygon),
+                ] {
+                    let r = vr(name);
+                    assert_eq!(fmi2SetInteger(c, &r, 1, &v), fmi2Status_fmi2OK);
+                }
+                if pad == 1 {
+                    let a = (-15.0f64).to_radians();
+                    for (name, v) in [
+                        ("seat.max_force", 1000.0),
+                        ("pad.normal.x", a.cos()),
+                        ("pad.normal.y", a.sin()),
+                        ("pad.normal_force", 80.0),
+                    ] {
+                        let r = vr(name);
+                        fmi2SetReal(c, &r, 1, &v);
+                    }
+                }
                 for (k, a) in ["x", "y", "z"].iter().enumerate() {
                     let r = vr(&format!("task.foot_point.{a}"));
                     fmi2SetReal(c, &r, 1, &POINT[k]);
@@ -284,7 +303,7 @@ fn main() {
             }
         }
         println!(
-            "motion_input {mode}: {n} steps x 3, {} inputs set, all {} Real outputs read",
+            "motion_input {mode}, foot_load {pad} (with the seat), capacity_polygon {polygon}: {n} steps x 3, {} inputs set, all {} Real outputs read",
             in_vr.len(),
             outs.len()
         );

@@ -241,6 +241,9 @@ pub enum Role {
     FootForceLateral,
     PadMaxForce,
     PadDemand,
+    /// The sagittal force polygon: on or off, the largest foot force along direction k.
+    CapacityPolygon,
+    Polygon(usize),
 }
 
 /// Names of the muscle groups of the `strength_scale.<group>` parameters, in the order of
@@ -358,6 +361,7 @@ impl Role {
             Role::SeatForce | Role::SeatForceVector(_) => Some(all),
             Role::FootForceApplied(_) | Role::FootForceAngle | Role::FootForceLateral => Some(all),
             Role::PadMaxForce | Role::PadDemand => Some(all),
+            Role::Polygon(_) => Some(all),
             // Fatigue is a state: it changes across fmi2DoStep, not with this step's inputs.
             Role::Fatigue(_) | Role::Ph(_) => Some(none),
             _ => None,
@@ -613,6 +617,7 @@ pub fn variables(spec: &Spec) -> Vec<Variable> {
     motion_variables(&mut t, spec);
     seat_variables(&mut t, spec);
     pad_variables(&mut t);
+    polygon_variables(&mut t);
     t.0
 }
 
@@ -633,6 +638,21 @@ Coulomb cone), is chosen with the muscle forces by the static optimisation's cri
 2, sum (F/F0)^2, is the minimal muscular activity of the pedal-force study; every criterion \
 works). The foot.* inputs are then ignored; tau, the reactions and the capacity LPs use the \
 chosen force. foot.applied_force.* shows it";
+
+/// Directions of the sagittal force polygon (every 10 degrees).
+pub const POLYGON_DIRECTIONS: usize = 36;
+
+/// The force feasible polygon in the sagittal plane: the switch and one output a direction.
+fn polygon_variables(t: &mut Table) {
+    int_param(t, "capacity_polygon", Role::CapacityPolygon, 0.0, 0.0, 1.0,
+        "1: compute foot.polygon.* every step, the force feasible polygon of the foot in the pelvis' sagittal plane (36 foot-force LPs; about 1 us each)");
+    let step = 360 / POLYGON_DIRECTIONS;
+    for k in 0..POLYGON_DIRECTIONS {
+        let deg = k * step;
+        t.output(format!("foot.polygon.{deg}"), Role::Polygon(k), bounds::FORCE, "N",
+            format!("capacity_polygon = 1: largest force (N) the foot point task.foot_point can exert on its surroundings along the direction {deg} deg from the pelvis' forward axis made horizontal, turning up about the pelvis z axis (0 forward, 90 up, 180 back, 270 down), in the pelvis' sagittal plane; the leg's own gravity and accelerations carried, as foot.max_force; 0 when off"));
+    }
+}
 
 /// The pad the leg presses when it chooses its foot force, and the force it chose.
 fn pad_variables(t: &mut Table) {

@@ -75,8 +75,14 @@ pub struct CapacitySettings {
     pub foot_force_cap: f64,
     /// Cap on the foot acceleration (m/s²), for the same reason.
     pub foot_acceleration_cap: f64,
+    /// The force feasible polygon in the sagittal plane ([`POLYGON_DIRECTIONS`] foot-force
+    /// LPs a step) is computed.
+    pub polygon: bool,
     pub simplex: SimplexSettings,
 }
+
+/// Directions of the sagittal force polygon: every 10 degrees.
+pub const POLYGON_DIRECTIONS: usize = myofmu_interface::POLYGON_DIRECTIONS;
 
 pub use myofmu_interface::FOOT_POINT_R;
 
@@ -92,6 +98,7 @@ impl CapacitySettings {
             foot_point: default_foot_point(model),
             foot_force_cap: 1e4,
             foot_acceleration_cap: 1e4,
+            polygon: false,
             simplex: SimplexSettings::default(),
         }
     }
@@ -151,6 +158,9 @@ pub struct CapacityOutputs {
     /// Largest normal force (N) the foot can press on the pad (`CapacityWorkspace::pad`),
     /// the tangential part free in the friction pyramid; 0 without a pad.
     pub pad_max_force: f64,
+    /// Largest foot force (N) along each polygon direction (`polygon_direction`); zeros
+    /// unless `CapacitySettings::polygon`.
+    pub polygon: Vec<f64>,
     pub capacity_feasible: bool,
     /// The foot force or acceleration reached its cap (singular posture).
     pub foot_singular: bool,
@@ -185,6 +195,8 @@ pub enum Slot {
     FootAcceleration,
     /// Largest normal force on the pad, the tangential part free in the friction pyramid.
     PadForce,
+    /// Largest foot force along direction k of the sagittal polygon.
+    Polygon(usize),
 }
 
 impl Slot {
@@ -200,11 +212,12 @@ impl Slot {
             Slot::FootForce => 4 * n_leg + 3,
             Slot::FootAcceleration => 4 * n_leg + 4,
             Slot::PadForce => 4 * n_leg + 5,
+            Slot::Polygon(k) => 4 * n_leg + 6 + k,
         }
     }
 
     pub fn count(n_leg: usize) -> usize {
-        4 * n_leg + 6
+        4 * n_leg + 6 + POLYGON_DIRECTIONS
     }
 
     /// The slot at position `k` of [`Slot::index`] (`None` past the last).
@@ -215,6 +228,10 @@ impl Slot {
             k if k < 2 * n => Slot::TauMin(k - n),
             k if k < 3 * n => Slot::QddMax(k - 2 * n),
             k if k < 4 * n => Slot::QddMin(k - 3 * n),
+            k if k >= 4 * n + 6 => {
+                let p = k - 4 * n - 6;
+                return (p < POLYGON_DIRECTIONS).then_some(Slot::Polygon(p));
+            }
             k => [
                 Slot::HipAxis,
                 Slot::TorqueRatio,
@@ -357,6 +374,7 @@ impl Capacity {
                 tau_min: vec![0.0; nl],
                 qdd_max: vec![0.0; nl],
                 qdd_min: vec![0.0; nl],
+                polygon: vec![0.0; POLYGON_DIRECTIONS],
                 ..Default::default()
             },
             lp_info: vec![SolveInfo::default(); Slot::count(nl)],
@@ -926,10 +944,45 @@ impl Capacity {
                 cws.out.pad_max_force = v;
             }
         }
+        // The sagittal force polygon: the foot-force LP along every polygon direction.
+        cws.out.polygon.iter_mut().for_each(|v| *v = 0.0);
+        if settings.polygon {
+            let cap = settings.foot_force_cap.abs();
+            let bx = cap.is_finite().then_some((-cap, cap));
+            let rot = ws.bodies[0].rot;
+            for k in 0..POLYGON_DIRECTIONS {
+                let d = polygon_direction(&rot, k);
+                let mut g = [0.0; MAX_LEG];
+                let mut b = [0.0; MAX_LEG];
+                for c in 0..nl {
+                    g[c] = jv[c].dot(&d);
+                    b[c] = cws.tau_own[c];
+                }
+                let v = scalar_lp(cws, &mut st, Slot::Polygon(k), true, &all[..nl], &g, &b, bx);
+                cws.out.polygon[k] = v;
+            }
+        }
         st.foot_singular = cws.out.foot_singular;
         cws.out.capacity_feasible = st.feasible;
         st
     }
+}
+
+/// Direction k of the sagittal force polygon (ground, unit), `pelvis` the pelvis rotation:
+/// 10 k degrees from the pelvis' forward axis made horizontal, turning up about the pelvis
+/// z axis (0 forward, 90 up, 270 down for an upright pelvis).
+pub fn polygon_direction(pelvis: &nalgebra::Matrix3<f64>, k: usize) -> Vector3<f64> {
+    let z = pelvis.column(2).into_owned();
+    let x = pelvis.column(0).into_owned();
+    let mut h = Vector3::new(x[0], 0.0, x[2]);
+    if h.norm() < 1e-9 {
+        h = Vector3::x();
+    }
+    // Forward in the sagittal plane (normal to z), then up in it.
+    let f = (h - h.dot(&z) * z).normalize();
+    let u = z.cross(&f);
+    let a = (k as f64 * 360.0 / POLYGON_DIRECTIONS as f64).to_radians();
+    a.cos() * f + a.sin() * u
 }
 
 /// Tangents of a pad with unit normal `n`, `z` the pelvis z axis: the lateral one along z

@@ -162,6 +162,7 @@ impl State {
             Role::FootForceLateral => o.foot_force_lateral,
             Role::PadMaxForce => o.pad_max_force,
             Role::PadDemand => o.pad_demand,
+            Role::Polygon(k) => o.polygon[k],
             r => return self.input_or_param(r),
         })
     }
@@ -183,6 +184,7 @@ impl State {
             Role::WarningStatus => self.warnings_as_ok as i32,
             Role::MotionInput => p.motion_input as i32,
             Role::FootLoad => p.foot_load as i32,
+            Role::CapacityPolygon => p.capacity.polygon as i32,
             _ => return None,
         })
     }
@@ -199,6 +201,13 @@ impl State {
             Role::Exertion => p.exertion = x.try_into()?,
             Role::MotionInput => p.motion_input = x.try_into()?,
             Role::FootLoad => p.foot_load = x.try_into()?,
+            Role::CapacityPolygon => {
+                p.capacity.polygon = match x {
+                    0 => false,
+                    1 => true,
+                    _ => return Err(format!("capacity_polygon {x}: 0 or 1")),
+                }
+            }
             Role::WarningStatus => {
                 self.warnings_as_ok = match x {
                     0 => false,
@@ -698,6 +707,7 @@ impl LegApp {
                 o.leg_q.len(),
                 o.leg_qd.len(),
                 o.leg_qdd.len(),
+                o.polygon.len(),
                 p.strength.len(),
                 p.three_compartment.len(),
                 o.tau.len(),

@@ -213,6 +213,8 @@ pub struct Outputs {
     /// nothing but is asked to).
     pub pad_max_force: f64,
     pub pad_demand: f64,
+    /// The sagittal force polygon (`capacity::polygon_direction`; N).
+    pub polygon: Vec<f64>,
     /// Inverse dynamics per leg coordinate; geometry per muscle (moment arms muscle-major).
     pub tau: Vec<f64>,
     pub length: Vec<f64>,
@@ -264,6 +266,7 @@ impl Outputs {
             foot_force_lateral,
             pad_max_force,
             pad_demand,
+            polygon,
             tau,
             length,
             speed,
@@ -290,7 +293,8 @@ impl Outputs {
             fatigue,
             ph,
         } = self;
-        let arrays: [&[f64]; 26] = [
+        let arrays: [&[f64]; 27] = [
+            polygon,
             leg_q,
             leg_qd,
             leg_qdd,
@@ -543,6 +547,7 @@ impl Leg {
             foot_force_lateral: 0.0,
             pad_max_force: 0.0,
             pad_demand: 0.0,
+            polygon: vec![0.0; crate::capacity::POLYGON_DIRECTIONS],
             tau: vec![0.0; nl],
             length: vec![0.0; nm],
             speed: vec![0.0; nm],
@@ -1043,6 +1048,7 @@ impl Leg {
         out.foot_max_force = o.foot_max_force;
         out.foot_max_acceleration = o.foot_max_acceleration;
         out.pad_max_force = o.pad_max_force;
+        out.polygon.copy_from_slice(&o.polygon);
         out.pad_demand = match self.cws.pad {
             None => 0.0,
             Some(_) => {
@@ -1132,6 +1138,11 @@ impl Leg {
                         Slot::FootForce => write!(f, " foot.max_force ({status:?})"),
                         Slot::FootAcceleration => write!(f, " foot.max_acceleration ({status:?})"),
                         Slot::PadForce => write!(f, " pad.max_normal_force ({status:?})"),
+                        Slot::Polygon(k) => write!(
+                            f,
+                            " foot.polygon.{} ({status:?})",
+                            k * 360 / crate::capacity::POLYGON_DIRECTIONS
+                        ),
                     }?;
                 }
                 Ok(())

@@ -310,14 +310,18 @@ fn stepping_on_a_contact_target_allocates_nothing() {
 }
 
 /// The whole pedal interface at once: the posture from the contact target, the thigh on the
-/// seat, the foot force chosen by the leg on the pad. The foot presses with the demanded
-/// normal force, stepping allocates nothing, and a rollback replays bit for bit.
+/// seat, the foot force chosen by the leg on the pad, the sagittal force polygon. The foot
+/// presses with the demanded normal force, stepping allocates nothing, and a rollback
+/// replays bit for bit.
 #[test]
 fn contact_seat_and_chosen_foot_force_together() {
     use crate::support::alloc_counter::allocations;
     let mut tg = Target::new();
     let f = contact_fmu("contact_pad");
-    assert_eq!(f.set_integer(&[vr("foot_load")], &[1]), OK);
+    assert_eq!(
+        f.set_integer(&[vr("foot_load"), vr("capacity_polygon")], &[1, 1]),
+        OK
+    );
     f.set("seat.max_force", 1000.0);
     let a = (-15.0f64).to_radians();
     let pad = |n: f64| -> (Vec<u32>, Vec<f64>) {
@@ -376,6 +380,7 @@ fn contact_seat_and_chosen_foot_force_together() {
         assert!((v - (50.0 + 2.0 * k as f64)).abs() < 1e-9, "step {k}: {v}");
     }
     assert!(f.real("seat.normal_force") > 100.0);
+    assert!(f.real("foot.polygon.300") != 0.0 && f.real("pad.max_normal_force") > 0.0);
     unsafe { assert_eq!(fmi2SetFMUstate(f.c, save), OK) };
     for (k, ((vrs, vals), (pv, px))) in steps.iter().enumerate().skip(30) {
         assert_eq!(f.set_real(vrs, vals), OK);

@@ -131,7 +131,8 @@ fn interface_names_follow_the_model() {
     let seat = 4;
     // The foot force the leg chose, its two angles, the largest normal force, the demand.
     let pad = 7;
-    assert_eq!(outputs, so + capacity + fatigue + motion + seat + pad);
+    let polygon = myofmu::capacity::POLYGON_DIRECTIONS;
+    assert_eq!(outputs, so + capacity + fatigue + motion + seat + pad + polygon);
     for n in [
         "motion_input",
         "contact.position.x",
@@ -152,6 +153,9 @@ fn interface_names_follow_the_model() {
         "foot.applied_force_lateral",
         "pad.max_normal_force",
         "pad.demand",
+        "capacity_polygon",
+        "foot.polygon.0",
+        "foot.polygon.350",
     ] {
         assert!(has(n), "{n}");
     }

@@ -242,3 +242,68 @@ fn the_largest_normal_force_is_what_the_muscles_can_press() {
         assert!(out.all_finite());
     }
 }
+
+/// The sagittal force polygon (issue 13 part 3): each of its 36 values is the foot-force
+/// maximum along its direction (what `foot.max_force` gives for that `task.foot_direction`),
+/// the directions turn in the pelvis' sagittal plane, and it reads zero when off.
+#[test]
+fn the_polygon_is_the_foot_force_maximum_along_each_direction() {
+    use myofmu::capacity::{polygon_direction, POLYGON_DIRECTIONS};
+    let mut l = leg();
+    // Seated with the foot forward (the hip flexors can hold the leg here; at 1.9 rad of hip
+    // flexion they cannot, and the directions whose line misses the feasible forces have no
+    // solution, reported as 0 with capacity.feasible false as for foot.max_force).
+    let mut inputs = pressing(&l, 0.0, 0.6);
+    let m = l.model();
+    inputs.q[m.coordinate_index("hip_flexion_r").unwrap()] = 1.4;
+    inputs.q[m.coordinate_index("knee_angle_r").unwrap()] = -1.2;
+    let mut params = l.params();
+    params.capacity.foot_point = [0.16, -0.02, 0.0];
+    params.capacity.polygon = true;
+    l.configure(&params);
+    let (mut mem, mut out) = (l.memory(), l.outputs());
+    l.evaluate(0.0, &inputs, &params, &mut mem, &mut out)
+        .unwrap();
+    let polygon = out.polygon.clone();
+    // In this posture the leg holds itself up (no foot force needed), so every direction has
+    // a solution: the polygon surrounds the origin.
+    assert!(out.capacity_feasible);
+    assert!(polygon.iter().all(|v| *v > 0.0), "{polygon:?}");
+    assert_eq!(polygon.len(), POLYGON_DIRECTIONS);
+    // The pelvis of `pressing` is tilted about z only.
+    let m = l.model();
+    let tilt = inputs.q[m.coordinate_index("pelvis_tilt").unwrap()];
+    let rot = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), tilt).into_inner();
+    let mut off = l.params();
+    off.capacity.foot_point = params.capacity.foot_point;
+    for k in [0, 9, 13, 18, 27, 31] {
+        let d = polygon_direction(&rot, k);
+        // Forward is horizontal, 90 deg is up: the tilt does not turn the polygon.
+        let a = (k as f64 * 10.0).to_radians();
+        assert!(
+            (d - Vector3::new(a.cos(), a.sin(), 0.0)).norm() < 1e-12,
+            "{k}"
+        );
+        let mut i = inputs.clone();
+        i.capacity.foot_direction = d.into();
+        l.configure(&off);
+        let (mut mem, mut o) = (l.memory(), l.outputs());
+        l.evaluate(0.0, &i, &off, &mut mem, &mut o).unwrap();
+        assert!(o.polygon.iter().all(|v| *v == 0.0), "off reads zero");
+        assert!(
+            (o.foot_max_force - polygon[k]).abs() < 1e-6 * (1.0 + polygon[k].abs()),
+            "direction {k}: {} vs {}",
+            o.foot_max_force,
+            polygon[k]
+        );
+    }
+    let down = polygon[27];
+    let up = polygon[9];
+    eprintln!(
+        "sagittal polygon at the pressing posture: forward {:.0} N, up {up:.0} N, back {:.0} N, down {down:.0} N; largest {:.0} N at {} deg",
+        polygon[0],
+        polygon[18],
+        polygon.iter().cloned().fold(f64::MIN, f64::max),
+        10 * polygon.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).unwrap().0
+    );
+}

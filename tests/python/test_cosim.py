@@ -160,3 +160,41 @@ def test_contact_run_equals_the_joint_coordinate_run_of_its_posture(fmu_path, di
     for c in cm.LEG:
         err = np.max(np.abs(got[f"tau.{c}"] - ref[f"tau.{c}"]))
         assert err < 1e-8, (c, err)
+
+
+def test_contact_input_reproduces_the_joint_coordinate_main_job(fmu_path):
+    """The earlier main job (joint coordinates from the Python planar inverse kinematics,
+    motion_input = 0) against the FMU given that motion's own foot path (motion_input = 1):
+    x, y and the pitch of the pedal target exactly, z as the planar motion lets it drift
+    (its rates by central differences of the forward kinematics along the motion). The FMU
+    solves the same posture (hip adduction 0), so the torques agree to the accuracy of those
+    differences and of the motion's own (also differenced) qdd."""
+    setup = cm.ClutchSetup()
+    m = cm.generate(setup, dt=0.01)
+    joints = {"time": m["time"]}
+    joints.update({n: m[n] for n in cm.input_names()})
+    ref = run_table(fmu_path, joints, outputs=[f"tau.{c}" for c in cm.LEG]
+                    + [f"leg.q.{c}" for c in cm.LEG])
+    table = cm.contact_inputs(setup, m)
+    h = 1e-5
+    for i in range(len(m["time"])):
+        q = {c: float(m[f"q.{c}"][i]) for c in cm.COORDS}
+        qd = {c: float(m[f"qd.{c}"][i]) for c in cm.COORDS}
+        qdd = {c: float(m[f"qdd.{c}"][i]) for c in cm.COORDS}
+        z = lambda s, a=0.0: cm.forward_kinematics(
+            {c: q[c] + s * qd[c] + a * qdd[c] for c in cm.COORDS})["contact"][2]
+        table["contact.position.z"][i] = z(0.0)
+        table["contact.velocity.z"][i] = (z(h) - z(-h)) / (2 * h)
+        # d2z/dt2 = dz/dq qdd + qd^T H qd: the second along qd, the first along qdd.
+        table["contact.acceleration.z"][i] = ((z(h) - 2 * z(0.0) + z(-h)) / h ** 2
+                                              + (z(0.0, h) - z(0.0, -h)) / (2 * h))
+        table["foot.point.z"][i] = z(0.0)
+    integers = {"motion_input": 1}
+    params = dict(cm.CONTACT_PARAMETERS)
+    got = run_table(fmu_path, table, outputs=list(ref)[1:], integers=integers, parameters=params)
+    q_err = max(np.max(np.abs(got[f"leg.q.{c}"] - ref[f"leg.q.{c}"])) for c in cm.LEG)
+    tau_err = max(np.max(np.abs(got[f"tau.{c}"] - ref[f"tau.{c}"])) for c in cm.LEG)
+    print(f"contact input on the planar motion: posture within {q_err:.1e} rad, torques within "
+          f"{tau_err:.1e} N m of the joint-coordinate run")
+    assert q_err < 1e-9
+    assert tau_err < 1e-5

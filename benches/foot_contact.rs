@@ -48,10 +48,8 @@ fn foot(m: &Model, ws: &mut Workspace, q: &[f64]) -> [f64; 4] {
     m.kinematics(ws, q, &z, &z);
     let c = m.body_index("calcn_r").unwrap();
     let p = m.point_in_ground(ws, c, &POINT);
-    let xc = ws.bodies[c].rot.column(0).into_owned();
-    let xp = ws.bodies[0].rot.column(0).into_owned();
-    let h = nalgebra::Vector3::new(xp[0], 0.0, xp[2]).normalize();
-    [p[0], p[1], p[2], xc[1].atan2(xc.dot(&h))]
+    let pitch = myofmu::model::foot_contact::foot_pitch(&ws.bodies[c].rot, &ws.bodies[0].rot);
+    [p[0], p[1], p[2], pitch]
 }
 
 fn target(m: &Model, ws: &mut Workspace, t: f64) -> ContactTarget {

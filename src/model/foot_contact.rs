@@ -446,6 +446,16 @@ impl FootContact {
     }
 }
 
+/// The foot pitch of the module's definition from the calcn and pelvis rotations (body to
+/// ground): `atan2(x_c·y, x_c·h)`, `h` the pelvis x axis made horizontal and normalised.
+pub fn foot_pitch(calcn: &nalgebra::Matrix3<f64>, pelvis: &nalgebra::Matrix3<f64>) -> f64 {
+    let xc = calcn.column(0);
+    let xp = pelvis.column(0);
+    let h = Vector3::new(xp[0], 0.0, xp[2]);
+    let h = h / h.norm().max(1e-12);
+    xc[1].atan2(xc.dot(&h))
+}
+
 /// `J x = b`: exactly (LU) when reached and invertible, else damped least squares.
 fn solve4(j: &Matrix4<f64>, b: &Vector4<f64>, reached: bool) -> Vector4<f64> {
     if reached {

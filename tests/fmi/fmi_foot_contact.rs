@@ -6,26 +6,14 @@ use crate::support::fmi_support;
 use fmi_support::*;
 use fmi_sys::fmi2::fmi2FMUstate;
 use myofmu::fmi::exports::*;
+use myofmu::model::foot_contact::foot_pitch;
 use myofmu::model::{Model, Workspace};
 
 const POINT: [f64; 3] = [0.16, -0.02, 0.0];
-const LEG: [&str; 7] = [
-    "hip_flexion_r",
-    "hip_adduction_r",
-    "hip_rotation_r",
-    "knee_angle_r",
-    "ankle_angle_r",
-    "subtalar_angle_r",
-    "mtp_angle_r",
-];
-const PELVIS: [&str; 6] = [
-    "pelvis_tilt",
-    "pelvis_list",
-    "pelvis_rotation",
-    "pelvis_tx",
-    "pelvis_ty",
-    "pelvis_tz",
-];
+/// The model's coordinate names (pelvis first), as the FMU's variables name them.
+fn names() -> Vec<String> {
+    spec().coordinates.iter().map(|c| c.name.clone()).collect()
+}
 
 /// A seated driver's leg moving on sinusoids on a swaying seat (model coordinate order).
 fn posture(t: f64) -> Vec<f64> {
@@ -67,10 +55,8 @@ impl Target {
         self.model.kinematics(&mut self.ws, &q, &z, &z);
         let c = self.model.body_index("calcn_r").unwrap();
         let p = self.model.point_in_ground(&self.ws, c, &POINT);
-        let xc = self.ws.bodies[c].rot.column(0).into_owned();
-        let xp = self.ws.bodies[0].rot.column(0).into_owned();
-        let h = nalgebra::Vector3::new(xp[0], 0.0, xp[2]).normalize();
-        [p[0], p[1], p[2], xc[1].atan2(xc.dot(&h))]
+        let pitch = foot_pitch(&self.ws.bodies[c].rot, &self.ws.bodies[0].rot);
+        [p[0], p[1], p[2], pitch]
     }
 
     /// The FMU inputs of instant t (pelvis, the unsolved coordinates, the contact target).
@@ -91,11 +77,11 @@ impl Target {
             vals.push(x);
         };
         let q = posture(t);
-        for (i, c) in PELVIS.iter().enumerate() {
-            put(&format!("q.{c}"), q[i]);
-        }
-        for i in [8, 11, 12] {
-            put(&format!("q.{}", LEG[i - 6]), q[i]);
+        let names = names();
+        // The pelvis, and the leg coordinates the contact input leaves to q (hip rotation,
+        // subtalar, mtp).
+        for i in [0, 1, 2, 3, 4, 5, 8, 11, 12] {
+            put(&format!("q.{}", names[i]), q[i]);
         }
         for (k, a) in ["x", "y", "z"].iter().enumerate() {
             put(&format!("contact.position.{a}"), v[2][k]);
@@ -157,13 +143,14 @@ fn long_run_on_a_moving_target_matches_the_joint_coordinate_run() {
             let mut jv = Vec::new();
             let mut jx = Vec::new();
             let q = posture(tm);
-            for (i, c) in PELVIS.iter().enumerate() {
+            let names = names();
+            for (i, c) in names.iter().take(6).enumerate() {
                 jv.push(vr(&format!("q.{c}")));
                 jx.push(q[i]);
             }
             // The pelvis of `posture` is held still only in its q; its rates in the contact
             // run are the inputs' zeros, as here.
-            for c in LEG {
+            for c in &names[6..] {
                 for pre in ["q", "qd", "qdd"] {
                     jv.push(vr(&format!("{pre}.{c}")));
                     jx.push(f.real(&format!("leg.{pre}.{c}")));

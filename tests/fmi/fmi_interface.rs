@@ -132,7 +132,10 @@ fn interface_names_follow_the_model() {
     // The foot force the leg chose, its two angles, the largest normal force, the demand.
     let pad = 7;
     let polygon = myofmu::capacity::POLYGON_DIRECTIONS;
-    assert_eq!(outputs, so + capacity + fatigue + motion + seat + pad + polygon);
+    assert_eq!(
+        outputs,
+        so + capacity + fatigue + motion + seat + pad + polygon
+    );
     for n in [
         "motion_input",
         "contact.position.x",

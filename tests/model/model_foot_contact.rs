@@ -2,7 +2,7 @@
 //! target, rates against finite differences of the solved posture, out-of-reach targets.
 //! The check through OpenSim's own forward kinematics is tests/python/test_foot_contact.py.
 use crate::support::common;
-use myofmu::model::foot_contact::REACH_TOLERANCE;
+use myofmu::model::foot_contact::{foot_pitch, ContactSolution, REACH_TOLERANCE};
 use myofmu::model::{ContactTarget, FootContact, Model, Start, Workspace};
 use nalgebra::Vector3;
 
@@ -18,10 +18,20 @@ fn foot(m: &Model, ws: &mut Workspace, q: &[f64]) -> (Vector3<f64>, f64) {
     m.kinematics(ws, q, &z, &z);
     let c = m.body_index("calcn_r").unwrap();
     let p = m.point_in_ground(ws, c, &POINT);
-    let xc = ws.bodies[c].rot.column(0).into_owned();
-    let xp = ws.bodies[0].rot.column(0).into_owned();
-    let h = Vector3::new(xp[0], 0.0, xp[2]).normalize();
-    (p, xc[1].atan2(xc.dot(&h)))
+    (p, foot_pitch(&ws.bodies[c].rot, &ws.bodies[0].rot))
+}
+
+/// A solve from the seeds, the other coordinates at the motion's t = 0.
+fn cold(
+    m: &Model,
+    fc: &mut FootContact,
+    ws: &mut Workspace,
+    tgt: &ContactTarget,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>, ContactSolution) {
+    let mut x = motion(0.0);
+    let (mut qd, mut qdd) = (vec![0.0; 13], vec![0.0; 13]);
+    let sol = fc.solve(m, ws, &POINT, tgt, Start::Seeds, &mut x, &mut qd, &mut qdd);
+    (x, qd, qdd, sol)
 }
 
 /// A smooth motion: seated pelvis swaying and yawing, every coordinate on a sinusoid (the
@@ -233,18 +243,7 @@ fn cold_starts_and_targets_out_of_reach() {
             pitch: th,
             ..Default::default()
         };
-        let mut x = motion(0.0);
-        let (mut qd, mut qdd) = (vec![0.0; 13], vec![0.0; 13]);
-        let sol = fc.solve(
-            &m,
-            &mut ws,
-            &POINT,
-            &tgt,
-            Start::Seeds,
-            &mut x,
-            &mut qd,
-            &mut qdd,
-        );
+        let (x, qd, qdd, sol) = cold(&m, &mut fc, &mut ws, &tgt);
         if sol.reached {
             reached += 1;
             let (pp, tt) = foot(&m, &mut fk, &x);
@@ -255,11 +254,9 @@ fn cold_starts_and_targets_out_of_reach() {
     eprintln!("cold starts: {reached} of {n} random reachable targets found");
     assert!(reached * 100 >= n * 99, "{reached} of {n}");
 
-    // Far beyond reach, behind, above, inside the pelvis, and absurd.
-    let hip = {
-        let (p, _) = foot(&m, &mut fk, &motion(0.0));
-        p
-    };
+    // Far beyond reach, behind, above, inside the pelvis, and absurd (from the foot point at
+    // the motion's start).
+    let (start, _) = foot(&m, &mut fk, &motion(0.0));
     for (dx, dy, dz, pitch) in [
         (2.0, 0.0, 0.0, 0.3),
         (0.0, 1.5, 0.0, 0.0),
@@ -268,25 +265,14 @@ fn cold_starts_and_targets_out_of_reach() {
         (1e3, -1e3, 1e3, 90.0),
     ] {
         let tgt = ContactTarget {
-            position: [hip[0] + dx, hip[1] + dy, hip[2] + dz],
+            position: [start[0] + dx, start[1] + dy, start[2] + dz],
             velocity: [1.0, -2.0, 0.5],
             acceleration: [10.0, 5.0, -3.0],
             pitch,
             pitch_rate: 1.0,
             pitch_acceleration: -4.0,
         };
-        let mut x = motion(0.0);
-        let (mut qd, mut qdd) = (vec![0.0; 13], vec![0.0; 13]);
-        let sol = fc.solve(
-            &m,
-            &mut ws,
-            &POINT,
-            &tgt,
-            Start::Seeds,
-            &mut x,
-            &mut qd,
-            &mut qdd,
-        );
+        let (x, qd, qdd, sol) = cold(&m, &mut fc, &mut ws, &tgt);
         assert!(!sol.reached, "{tgt:?}");
         assert!(sol.position_error.is_finite() && sol.pitch_error.is_finite());
         assert!(x.iter().chain(&qd).chain(&qdd).all(|v| v.is_finite()));

@@ -782,33 +782,28 @@ fn motion_variables(t: &mut Table, spec: &Spec) {
         "motion_input = 1: acceleration of contact.pitch (rad/s2)".into(),
     );
     let leg = &spec.coordinates[PELVIS_DOF..];
-    for (l, c) in leg.iter().enumerate() {
-        t.output(
-            format!("leg.q.{}", c.name),
-            Role::LegQ(l),
-            bounds::LEG_ANGLE,
-            "rad",
-            format!(
-                "Coordinate {} the step used (rad): the q input, or solved under motion_input = 1",
-                c.name
-            ),
-        );
-    }
-    for (l, c) in leg.iter().enumerate() {
-        t.output(
-            format!("leg.qd.{}", c.name),
-            Role::LegQd(l),
-            bounds::ANGULAR_SPEED,
-            "rad/s",
-            format!(
-                "Speed of {} the step used (rad/s): input, solved or estimated (derivatives = 1)",
-                c.name
-            ),
-        );
-    }
-    for (l, c) in leg.iter().enumerate() {
-        t.output(format!("leg.qdd.{}", c.name), Role::LegQdd(l), bounds::ANGULAR_ACCELERATION, "rad/s2",
-            format!("Acceleration of {} the step used (rad/s2): input, solved or estimated (derivatives = 1)", c.name));
+    type Used = (
+        &'static str,
+        fn(usize) -> Role,
+        f64,
+        &'static str,
+        &'static str,
+    );
+    let used: [Used; 3] = [
+        ("q", Role::LegQ, bounds::LEG_ANGLE, "rad", "Coordinate {c} the step used (rad): the q input, or solved under motion_input = 1"),
+        ("qd", Role::LegQd, bounds::ANGULAR_SPEED, "rad/s", "Speed of {c} the step used (rad/s): input, solved or estimated (derivatives = 1)"),
+        ("qdd", Role::LegQdd, bounds::ANGULAR_ACCELERATION, "rad/s2", "Acceleration of {c} the step used (rad/s2): input, solved or estimated (derivatives = 1)"),
+    ];
+    for (pre, role, bound, unit, text) in used {
+        for (l, c) in leg.iter().enumerate() {
+            t.output(
+                format!("leg.{pre}.{}", c.name),
+                role(l),
+                bound,
+                unit,
+                text.replace("{c}", &c.name),
+            );
+        }
     }
     t.output("contact.position_error".into(), Role::ContactPositionError, bounds::POINT, "m",
         "motion_input = 1: distance of the foot point from contact.position at the posture used (m); 0 under motion_input = 0".into())

@@ -301,7 +301,8 @@ fn main() {
             }
         }
         println!(
-            "motion_input {mode}, foot_load {pad} (with the seat), capacity_polygon {polygon}: {n} steps x 3, {} inputs set, all {} Real outputs read",
+            "motion_input {mode}, foot_load {pad}{}, capacity_polygon {polygon}: {n} steps x 3, {} inputs set, all {} Real outputs read",
+            if pad == 1 { " and the seat" } else { "" },
             in_vr.len(),
             outs.len()
         );

@@ -692,19 +692,23 @@ impl Leg {
         let mut report = Report::default();
         self.motion(time, inputs, params, memory, out, &mut report)?;
         self.load = inputs.load;
+        // The foot-contact solve leaves the kinematics of its solution in the workspace,
+        // unless the speeds were then estimated.
+        let solved = params.motion_input == MotionInput::FootContact
+            && params.derivatives == Derivatives::Inputs;
+        if !solved {
+            self.model
+                .kinematics(&mut self.ws, &self.q, &self.qd, &self.qdd);
+        }
         if params.foot_load == FootLoad::Chosen {
             // The pad's normal push is known: it goes into the inverse dynamics; the
             // tangential part is the static optimisation's to choose.
-            self.model
-                .kinematics(&mut self.ws, &self.q, &self.qd, &self.qdd);
             self.pad_geometry(&inputs.pad, params);
-            self.model.muscle_geometry(&mut self.ws, &self.q, &self.qd);
-            self.model.inverse_dynamics(&mut self.ws, &self.load);
         } else {
             self.cws.pad = None;
-            self.model
-                .evaluate(&mut self.ws, &self.q, &self.qd, &self.qdd, &self.load);
         }
+        self.model.muscle_geometry(&mut self.ws, &self.q, &self.qd);
+        self.model.inverse_dynamics(&mut self.ws, &self.load);
         // Fatigue of the current state: its capacity scales the active forces of this step.
         self.fatigue.capacity_into(&mut out.fatigue);
         out.ph.copy_from_slice(self.fatigue.ph());

@@ -155,7 +155,8 @@ impl FootContact {
 
     /// Solves `q` (the unknowns; the others are inputs, read), then `qd` and `qdd` of the
     /// unknowns, in place, from `start`. `point`: the contact point in the calcn frame. Leaves
-    /// `ws` at some kinematic state (the caller evaluates the model afterwards).
+    /// `ws` holding the kinematics (`Model::kinematics`) of the solution: the caller goes on
+    /// with the muscle geometry and the inverse dynamics.
     #[allow(clippy::too_many_arguments)]
     pub fn solve(
         &mut self,
@@ -385,6 +386,24 @@ impl FootContact {
         for k in 0..4 {
             qd[self.unknowns[k]] = ud[k];
             qdd[self.unknowns[k]] = udd[k];
+        }
+        // `ws` is now the kinematics at (q, qd) with the unknowns' accelerations zero. At
+        // fixed q and qd every body's accelerations are affine in qdd, with the partial
+        // velocities as coefficients: adding theirs makes `ws` the kinematics of the whole
+        // solution, so the caller need not run it again.
+        let mut jv = [Vector3::zeros(); MAX_LEG];
+        let mut jw = [Vector3::zeros(); MAX_LEG];
+        for b in 1..model.bodies.len() {
+            let origin = ws.bodies[b].pos;
+            point_jacobian(model, ws, b, &origin, &mut jv, &mut jw);
+            let (mut acc, mut alpha) = (Vector3::zeros(), Vector3::zeros());
+            for k in 0..4 {
+                let l = self.unknowns[k] - PELVIS_DOF;
+                acc += jv[l] * udd[k];
+                alpha += jw[l] * udd[k];
+            }
+            ws.bodies[b].acc += acc;
+            ws.bodies[b].alpha += alpha;
         }
     }
 

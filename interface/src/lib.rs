@@ -649,7 +649,7 @@ fn polygon_variables(t: &mut Table) {
     let step = 360 / POLYGON_DIRECTIONS;
     for k in 0..POLYGON_DIRECTIONS {
         let deg = k * step;
-        t.output(format!("foot.polygon.{deg}"), Role::Polygon(k), bounds::FORCE, "N",
+        t.output(format!("foot.polygon.deg{deg}"), Role::Polygon(k), bounds::FORCE, "N",
             format!("capacity_polygon = 1: largest force (N) the foot point task.foot_point can exert on its surroundings along the direction {deg} deg from the pelvis' forward axis made horizontal, turning up about the pelvis z axis (0 forward, 90 up, 180 back, 270 down), in the pelvis' sagittal plane; the leg's own gravity and accelerations carried, as foot.max_force; 0 when off"));
     }
 }

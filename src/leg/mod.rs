@@ -1144,7 +1144,7 @@ impl Leg {
                         Slot::PadForce => write!(f, " pad.max_normal_force ({status:?})"),
                         Slot::Polygon(k) => write!(
                             f,
-                            " foot.polygon.{} ({status:?})",
+                            " foot.polygon.deg{} ({status:?})",
                             k * 360 / crate::capacity::POLYGON_DIRECTIONS
                         ),
                     }?;

@@ -367,7 +367,7 @@ fn contact_seat_and_chosen_foot_force_together() {
         assert!((v - (50.0 + 2.0 * k as f64)).abs() < 1e-9, "step {k}: {v}");
     }
     assert!(f.real("seat.normal_force") > 100.0);
-    assert!(f.real("foot.polygon.300") != 0.0 && f.real("pad.max_normal_force") > 0.0);
+    assert!(f.real("foot.polygon.deg300") != 0.0 && f.real("pad.max_normal_force") > 0.0);
     unsafe { assert_eq!(fmi2SetFMUstate(f.c, save), OK) };
     for (k, ((vrs, vals), (pv, px))) in steps.iter().enumerate().skip(30) {
         assert_eq!(f.set_real(vrs, vals), OK);

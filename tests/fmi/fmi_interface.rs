@@ -157,8 +157,8 @@ fn interface_names_follow_the_model() {
         "pad.max_normal_force",
         "pad.demand",
         "capacity_polygon",
-        "foot.polygon.0",
-        "foot.polygon.350",
+        "foot.polygon.deg0",
+        "foot.polygon.deg350",
     ] {
         assert!(has(n), "{n}");
     }

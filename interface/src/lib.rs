@@ -637,7 +637,7 @@ at the foot point task.foot_point, and the tangential part, within a four-face f
 Coulomb cone), is chosen with the muscle forces by the static optimisation's criterion (criterion \
 2, sum (F/F0)^2, is the minimal muscular activity of the pedal-force study; every criterion \
 works). The foot.* inputs are then ignored; tau, the reactions and the capacity LPs use the \
-chosen force. foot.applied_force.* shows it";
+chosen force. foot.applied_force.* shows it. 2: as 1, the tangential part (and the seat's share) chosen instead to minimise the sum of squared joint torques the muscles must give over the leg coordinates (N m; the pedal-force study's minimal-torque criterion); the static optimisation then shares those torques among the muscles under that fixed foot force";
 
 /// Directions of the sagittal force polygon (every 10 degrees).
 pub const POLYGON_DIRECTIONS: usize = 36;
@@ -663,12 +663,12 @@ fn pad_variables(t: &mut Table) {
         Role::FootLoad,
         0.0,
         0.0,
-        1.0,
+        2.0,
         FOOT_LOAD_DESCRIPTION,
     );
     for (k, a) in axis.iter().enumerate() {
         t.input(format!("pad.normal.{a}"), Role::PadNormal(k), if k == 0 { 1.0 } else { 0.0 }, 1e3, "1",
-            format!("foot_load = 1: direction the foot presses the pad (into the pad), ground frame, {a} component (normalised when used)"));
+            format!("foot_load = 1 or 2: direction the foot presses the pad (into the pad), ground frame, {a} component (normalised when used)"));
     }
     t.input(
         "pad.normal_force".into(),
@@ -676,24 +676,24 @@ fn pad_variables(t: &mut Table) {
         0.0,
         bounds::FORCE,
         "N",
-        "foot_load = 1: the force the foot presses along pad.normal (N, >= 0; below 0 counts as 0)"
+        "foot_load = 1 or 2: the force the foot presses along pad.normal (N, >= 0; below 0 counts as 0)"
             .into(),
     );
     t.input("pad.friction".into(), Role::PadFriction, 0.6, 10.0, "1",
-        "foot_load = 1: Coulomb friction coefficient between sole and pad (>= 0; 0: the force along the normal)".into());
+        "foot_load = 1 or 2: Coulomb friction coefficient between sole and pad (>= 0; 0: the force along the normal)".into());
     for (k, a) in axis.iter().enumerate() {
         t.output(format!("foot.applied_force.{a}"), Role::FootForceApplied(k), bounds::FORCE, "N",
-            format!("foot_load = 1: force of the foot on the pad, ground frame, {a} component (N): minus the load on the foot"));
+            format!("foot_load = 1 or 2: force of the foot on the pad, ground frame, {a} component (N): minus the load on the foot"));
     }
     t.output("foot.applied_force_angle".into(), Role::FootForceAngle, bounds::LEG_ANGLE, "rad",
-        "foot_load = 1: angle from pad.normal to the applied force in the pelvis' sagittal plane (both projected onto it; rad, positive about the pelvis z axis)".into());
+        "foot_load = 1 or 2: angle from pad.normal to the applied force in the pelvis' sagittal plane (both projected onto it; rad, positive about the pelvis z axis)".into());
     t.output("foot.applied_force_lateral".into(), Role::FootForceLateral, bounds::LEG_ANGLE, "rad",
-        "foot_load = 1: lateral deviation: the applied force's angle out of the sagittal plane less the normal's (rad, positive along the pelvis z axis)".into());
+        "foot_load = 1 or 2: lateral deviation: the applied force's angle out of the sagittal plane less the normal's (rad, positive along the pelvis z axis)".into());
     t.output("pad.max_normal_force".into(), Role::PadMaxForce, bounds::FORCE, "N",
-        "foot_load = 1: the largest normal force the leg can press on the pad at this posture, the tangential part free in the friction pyramid (N; an LP over the static optimisation's force bounds, the leg's own dynamics carried)".into())
+        "foot_load = 1 or 2: the largest normal force the leg can press on the pad at this posture, the tangential part free in the friction pyramid (N; an LP over the static optimisation's force bounds, the leg's own dynamics carried)".into())
         .min = 0.0;
     t.output("pad.demand".into(), Role::PadDemand, 1e3, "1",
-        "foot_load = 1: pad.normal_force as a fraction of pad.max_normal_force (above 1: the muscles cannot, reserves take the rest and feasible turns false; 1000 when the leg can press nothing)".into())
+        "foot_load = 1 or 2: pad.normal_force as a fraction of pad.max_normal_force (above 1: the muscles cannot, reserves take the rest and feasible turns false; 1000 when the leg can press nothing)".into())
         .min = 0.0;
 }
 

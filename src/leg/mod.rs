@@ -113,6 +113,11 @@ pub enum FootLoad {
     /// static optimisation's criterion (the minimal-activity direction of the pedal-force
     /// study, its eq. 10, under criterion 2).
     Chosen = 1,
+    /// 2: as 1, the tangential part chosen instead to minimise the sum of squared joint
+    /// torques the muscles must give (leg coordinates, N m; the seat's share chosen with it),
+    /// the pedal-force study's Chapter 3 criterion; the static optimisation then shares those
+    /// torques among the muscles under a fixed foot force.
+    MinTorque = 2,
 }
 
 impl TryFrom<i32> for FootLoad {
@@ -121,8 +126,9 @@ impl TryFrom<i32> for FootLoad {
         match v {
             0 => Ok(FootLoad::Inputs),
             1 => Ok(FootLoad::Chosen),
+            2 => Ok(FootLoad::MinTorque),
             _ => Err(format!(
-                "foot_load = {v}: 0 (inputs) or 1 (chosen by the leg)"
+                "foot_load = {v}: 0 (inputs), 1 (chosen by the leg, the static optimisation's criterion) or 2 (chosen by the leg, minimal joint torques)"
             )),
         }
     }
@@ -434,6 +440,8 @@ pub struct Leg {
     /// (point, normal, sagittal and lateral tangents; ground).
     load: ExternalLoad,
     pad_frame: [nalgebra::Vector3<f64>; 4],
+    /// The seat's generalized force at full use (`FootLoad::MinTorque`'s third column).
+    support_scaled: Vec<f64>,
     /// The coordinates, speeds and accelerations of this step (inputs, solved or estimated).
     q: Vec<f64>,
     qd: Vec<f64>,
@@ -463,6 +471,7 @@ impl Leg {
             femur: model.body_index(&format!("femur_{}", model.side)),
             load: ExternalLoad::default(),
             pad_frame: [nalgebra::Vector3::zeros(); 4],
+            support_scaled: vec![0.0; model.n_leg()],
             q: vec![0.0; nc],
             qd: vec![0.0; nc],
             qdd: vec![0.0; nc],
@@ -700,7 +709,7 @@ impl Leg {
             self.model
                 .kinematics(&mut self.ws, &self.q, &self.qd, &self.qdd);
         }
-        if params.foot_load == FootLoad::Chosen {
+        if params.foot_load != FootLoad::Inputs {
             // The pad's normal push is known: it goes into the inverse dynamics; the
             // tangential part is the static optimisation's to choose.
             self.pad_geometry(&inputs.pad, params);
@@ -857,6 +866,9 @@ impl Leg {
         report: &mut Report,
     ) -> Result<(), StepError> {
         let seat = self.seat_geometry(&params.seat);
+        if params.foot_load == FootLoad::MinTorque {
+            self.min_torque_pad(out);
+        }
         let status = self.so.solve(
             &self.model,
             &self.ws,
@@ -943,6 +955,30 @@ impl Leg {
             0.0
         };
         self.cws.pad = Some((n.into(), pad.friction));
+    }
+
+    /// Under `FootLoad::MinTorque`, before the static optimisation: the tangential fractions
+    /// (and the seat's share) that minimise `|tau − C u − g s|²`, the torques the muscles must
+    /// give, then the foot force as under `Chosen`. The static optimisation sees it fixed (its
+    /// pad is off) and chooses the seat again with the muscles.
+    fn min_torque_pad(&mut self, out: &mut Outputs) {
+        let b = self.so.pad_bound;
+        let s_max = if self.so.support_max > 0.0 { 1.0 } else { 0.0 };
+        for (v, g) in self.support_scaled.iter_mut().zip(&self.so.support_column) {
+            *v = g * self.so.support_max;
+        }
+        let [u_sag, u_lat, _] = crate::solver::box_lsq::box_least_squares(
+            [
+                &self.so.pad_columns[0],
+                &self.so.pad_columns[1],
+                &self.support_scaled,
+            ],
+            &self.ws.tau,
+            [-b, -b, 0.0],
+            [b, b, s_max],
+        );
+        self.so.pad_tangential = [u_sag, u_lat];
+        self.pad_force(out);
     }
 
     /// After the static optimisation under `FootLoad::Chosen`: the foot force it chose, the

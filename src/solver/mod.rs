@@ -8,6 +8,8 @@
 //!   same [`Status`] and [`SolveInfo`] as the dual kernel.
 //! - [`lp`]: linear programs through Clarabel: criterion 4's min-max, and the reference the
 //!   capacity LPs are tested against, with the box-only fast path.
+//! - [`box_lsq`]: least squares in three boxed variables, exact by its faces (the
+//!   minimal-joint-torque foot force).
 //! - [`testgen`]: deterministic synthetic problems of the leg's shape.
 //!
 //! ```
@@ -29,6 +31,7 @@
 //! assert!(solver.info().warm_started);
 //! ```
 
+pub mod box_lsq;
 pub mod cost;
 pub mod dual;
 pub mod lp;

@@ -307,3 +307,83 @@ fn the_polygon_is_the_foot_force_maximum_along_each_direction() {
         10 * polygon.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).unwrap().0
     );
 }
+
+/// `foot_load` 2 (minimal joint torques, the pedal-force study's Chapter 3): the chosen foot
+/// force presses the normal force inside the pyramid, does not depend on the recruitment
+/// criterion, and no foot force of the pyramid (a 61 x 61 grid, through the inverse dynamics of
+/// `foot_load` 0 with that force given) needs smaller joint torques. Without a seat, so the
+/// torques are the inverse dynamics' own.
+#[test]
+fn minimal_joint_torques_choose_the_foot_force_no_grid_point_beats() {
+    let mut l = leg();
+    let inputs = pressing(&l, 150.0, 0.6);
+    let n = Vector3::from(pedal_normal());
+    let mut chosen = vec![];
+    for c in [2, 5, 1] {
+        let mut params = l.params();
+        params.foot_load = FootLoad::MinTorque;
+        params.so.criterion = Criterion::try_from(c).unwrap();
+        params.capacity.foot_point = [0.16, -0.02, 0.0];
+        l.configure(&params);
+        let (mut mem, mut out) = (l.memory(), l.outputs());
+        l.evaluate(0.0, &inputs, &params, &mut mem, &mut out)
+            .unwrap();
+        chosen.push(out);
+    }
+    let f = Vector3::from(chosen[0].foot_force);
+    for out in &chosen[1..] {
+        assert_eq!(
+            out.foot_force, chosen[0].foot_force,
+            "the criterion moved the force"
+        );
+    }
+    assert!((f.dot(&n) - 150.0).abs() < 1e-9);
+    // The foot point in ground and the pad's tangents, from the model's kinematics.
+    let m = l.model();
+    let mut ws = myofmu::model::Workspace::new(m);
+    let zeros = vec![0.0; inputs.q.len()];
+    m.kinematics(&mut ws, &inputs.q, &zeros, &zeros);
+    let b = &ws.bodies[m.foot_body()];
+    let p = b.pos + b.rot * Vector3::new(0.16, -0.02, 0.0);
+    let (sag, lat) = myofmu::capacity::pad_tangents(&n, &ws.bodies[0].rot.column(2).into_owned());
+    let us = (f - 150.0 * n).dot(&sag) / 150.0;
+    let ul = (f - 150.0 * n).dot(&lat) / 150.0;
+    let bound = 0.6 / 2f64.sqrt();
+    assert!(us.abs() <= bound * (1.0 + 1e-12) && ul.abs() <= bound * (1.0 + 1e-12));
+    // Joint torques under a given foot force: foot_load 0.
+    let mut given = l.params();
+    given.capacity.foot_point = [0.16, -0.02, 0.0];
+    l.configure(&given);
+    let mut torques = |force: Vector3<f64>| {
+        let mut i = inputs.clone();
+        i.load.force = (-force).into();
+        i.load.point = p.into();
+        i.load.torque = [0.0; 3];
+        let (mut mem, mut out) = (l.memory(), l.outputs());
+        l.evaluate(0.0, &i, &given, &mut mem, &mut out).unwrap();
+        out.tau.iter().map(|t| t * t).sum::<f64>()
+    };
+    let at_chosen = torques(f);
+    assert!(
+        (at_chosen - chosen[0].tau.iter().map(|t| t * t).sum::<f64>()).abs() < 1e-9 * at_chosen,
+        "the FMU's tau is not the inverse dynamics of its foot force"
+    );
+    let mut best = f64::INFINITY;
+    for i in 0..=60 {
+        for j in 0..=60 {
+            let (a, c) = (
+                bound * (i as f64 / 30.0 - 1.0),
+                bound * (j as f64 / 30.0 - 1.0),
+            );
+            best = best.min(torques(150.0 * (n + a * sag + c * lat)));
+        }
+    }
+    eprintln!(
+        "minimal joint torques: u = ({us:.5}, {ul:.5}), sum tau^2 {at_chosen:.4} N^2 m^2, best of the grid {best:.4}; angle {:.2} deg, lateral {:.2} deg",
+        chosen[0].foot_force_angle.to_degrees(),
+        chosen[0].foot_force_lateral.to_degrees()
+    );
+    assert!(at_chosen <= best * (1.0 + 1e-12), "{at_chosen} > {best}");
+    // And the grid's best lies next to it: the minimum is not at a grid point by luck.
+    assert!(best - at_chosen < 0.05 * at_chosen);
+}

@@ -1,9 +1,12 @@
-"""Build the spring-pedal FMU (ClutchPedal.fmu, the slave myofmu_tools.pedal_slave) with PythonFMU.
+"""Build the pedal FMUs with PythonFMU: the kinematic spring pedal (ClutchPedal.fmu, the slave
+myofmu_tools.pedal_slave) and the pedal with its own dynamics (DynamicPedal.fmu, the slave
+myofmu_tools.dynamic_pedal_slave, which can get and set its FMU state).
 
     .venv/bin/python -m myofmu_tools.build_pedal [DEST_DIR]      (default: target/pedal_fmu)
 
 The FMU runs its Python code in the Python of the process that loads it (fmpy, libcosimpy),
-which must have numpy. Importable as ``build_pedal_fmu(dest) -> Path``.
+which must have numpy. Importable as ``build_pedal_fmu(dest) -> Path`` and
+``build_dynamic_pedal_fmu(dest) -> Path``.
 """
 from __future__ import annotations
 
@@ -16,14 +19,14 @@ from myofmu_tools.paths import ROOT
 
 PACKAGE = Path(__file__).resolve().parent
 # What the slave module needs of the package, packed into the FMU's resources.
-PACKED = ("__init__.py", "clutch_motion.py")
+PACKED = ("__init__.py", "clutch_motion.py", "pedal_dynamics.py")
 
 
-def build_pedal_fmu(dest) -> Path:
-    """Build ClutchPedal.fmu into the folder ``dest``; return its path.
+def _build(slave: str, model: str, dest, **options) -> Path:
+    """Build ``model``.fmu from the slave module ``slave`` into the folder ``dest``.
 
     PythonFMU imports the slave module by its file name from the file's folder (and puts that
-    folder on sys.path), so the slave is copied into a temporary folder as ClutchPedal.py, with
+    folder on sys.path), so the slave is copied into a temporary folder as ``model``.py, with
     the package files it imports in myofmu_tools/ beside it.
     """
     from pythonfmu.builder import FmuBuilder
@@ -31,14 +34,24 @@ def build_pedal_fmu(dest) -> Path:
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="pedal-fmu-") as tmp:
-        src = Path(tmp) / "ClutchPedal.py"
-        shutil.copy(PACKAGE / "pedal_slave.py", src)
+        src = Path(tmp) / f"{model}.py"
+        shutil.copy(PACKAGE / slave, src)
         pkg = Path(tmp) / "myofmu_tools"
         pkg.mkdir()
         for name in PACKED:
             shutil.copy(PACKAGE / name, pkg / name)
-        fmu = FmuBuilder.build_FMU(src, dest=dest, project_files=[pkg])
+        fmu = FmuBuilder.build_FMU(src, dest=dest, project_files=[pkg], **options)
     return Path(fmu)
+
+
+def build_pedal_fmu(dest) -> Path:
+    """Build ClutchPedal.fmu (the kinematic spring pedal) into ``dest``; return its path."""
+    return _build("pedal_slave.py", "ClutchPedal", dest)
+
+
+def build_dynamic_pedal_fmu(dest) -> Path:
+    """Build DynamicPedal.fmu (mass, progressive spring, damping, stops) into ``dest``."""
+    return _build("dynamic_pedal_slave.py", "DynamicPedal", dest, canGetAndSetFMUstate=True)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -47,6 +60,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="folder of the FMU (default %(default)s)")
     a = ap.parse_args(argv)
     print(build_pedal_fmu(a.dest))
+    print(build_dynamic_pedal_fmu(a.dest))
     return 0
 
 

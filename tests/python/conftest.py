@@ -29,7 +29,7 @@ import pytest
 
 import myofmu_tools
 from myofmu_tools import clutch_motion as cm
-from myofmu_tools.build_pedal import build_pedal_fmu
+from myofmu_tools.build_pedal import build_dynamic_pedal_fmu, build_pedal_fmu
 from myofmu_tools.paths import DEFAULT_FMU, REFERENCE
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -101,6 +101,11 @@ def subject_fmu(tmp_path_factory, fmu_path) -> Path:
 @pytest.fixture(scope="session")
 def pedal_fmu(tmp_path_factory) -> Path:
     return build_pedal_fmu(tmp_path_factory.mktemp("pedal"))
+
+
+@pytest.fixture(scope="session")
+def dynamic_pedal_fmu(tmp_path_factory) -> Path:
+    return build_dynamic_pedal_fmu(tmp_path_factory.mktemp("dynamic_pedal"))
 
 
 @pytest.fixture(scope="session")

@@ -285,3 +285,54 @@ fn cold_starts_and_targets_out_of_reach() {
         assert!(sol.iterations <= 200, "{}", sol.iterations);
     }
 }
+
+/// The foot point's Jacobian (used by the pad, the seat and the foot-force LPs) against
+/// central differences of the model's own kinematics, at a seated posture with the hip
+/// adducted and rotated and the knee deep in flexion.
+#[test]
+fn the_foot_point_jacobian_is_the_derivative_of_its_position() {
+    use myofmu::model::kinematics::point_jacobian;
+    use myofmu::model::{Workspace, MAX_LEG};
+    use nalgebra::Vector3;
+    let m = myofmu::model::Model::from_json(myofmu::fmu::EMBEDDED_MODEL).unwrap();
+    let nc = m.n_coordinates();
+    let mut q = vec![0.0; nc];
+    for (name, v) in [
+        ("pelvis_tilt", -0.127),
+        ("pelvis_ty", 0.4),
+        ("hip_flexion_r", 1.7987),
+        ("hip_adduction_r", 0.0622),
+        ("hip_rotation_r", -0.0477),
+        ("knee_angle_r", -1.515),
+        ("ankle_angle_r", 0.2679),
+    ] {
+        q[m.coordinate_index(name).unwrap()] = v;
+    }
+    let zeros = vec![0.0; nc];
+    let local = Vector3::new(0.16, -0.02, 0.0);
+    let foot = m.foot_body();
+    let mut ws = Workspace::new(&m);
+    let point = |ws: &mut Workspace, q: &[f64]| {
+        m.kinematics(ws, q, &zeros, &zeros);
+        let b = &ws.bodies[foot];
+        b.pos + b.rot * local
+    };
+    let p = point(&mut ws, &q);
+    let mut jv = [Vector3::zeros(); MAX_LEG];
+    let mut jw = jv;
+    point_jacobian(&m, &ws, foot, &p, &mut jv, &mut jw);
+    let h = 1e-6;
+    for c in 0..m.n_leg() {
+        let k = myofmu::model::PELVIS_DOF + c;
+        let (mut qp, mut qm) = (q.clone(), q.clone());
+        qp[k] += h;
+        qm[k] -= h;
+        let fd = (point(&mut ws, &qp) - point(&mut ws, &qm)) / (2.0 * h);
+        assert!(
+            (fd - jv[c]).norm() < 1e-8,
+            "coordinate {c}: Jacobian {:?}, differences {:?}",
+            jv[c],
+            fd
+        );
+    }
+}

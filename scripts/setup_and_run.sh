@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# One command for a newcomer: set up, build the FMU, run the main job (the clutch-pedal motion).
+# One command for a newcomer: set up, build the FMUs, run the main job (ten clutch presses of
+# the left foot on a pedal with its own dynamics, the two FMUs in a loop).
 #
 #   scripts/setup_and_run.sh
 #
-# Writes out/clutch_pedal.csv (every FMU output at every step) and out/clutch_pedal.png.
-# Extra arguments go to scripts/clutch_pedal.py (e.g. --dt 0.005, --out DIR).
+# Writes out/clutch_loop.csv (every recorded value at every step) and out/clutch_loop.png.
+# Extra arguments go to scripts/clutch_loop.py (e.g. --presses 3, --fatigue-model 2, --out DIR).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -18,5 +19,13 @@ if [ ! -f "$FMU" ]; then
     exit 1
 fi
 
-printf '\n== main job: clutch pedal\n'
-exec .venv/bin/python scripts/clutch_pedal.py --fmu "$FMU" "$@"
+printf '\n== cargo build --release of the left-leg FMU (target/left)\n'
+MYOFMU_MODEL=data/gait2392_l.json CARGO_TARGET_DIR=target/left cargo build --release
+LEFT=target/left/fmu/myofmu.fmu
+if [ ! -f "$LEFT" ]; then
+    echo "error: the left-leg build did not produce $LEFT" >&2
+    exit 1
+fi
+
+printf '\n== main job: ten clutch presses with the left foot, in the loop\n'
+exec .venv/bin/python scripts/clutch_loop.py --fmu "$LEFT" "$@"

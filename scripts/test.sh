@@ -51,6 +51,13 @@ if [ -d "$SHARED/reference/opensim" ] && [ -f data/subject01_r.json ] && [ -z "$
         || { echo "error: building the subject01 FMU failed" >&2; exit 1; }
 fi
 
+# The left-leg FMU (data/gait2392_l.json) of the main job and its tests, in target/left.
+if [ -z "${MYOFMU_LEFT_FMU:-}" ]; then
+    printf '\n== cargo build --release of the left-leg FMU (target/left)\n'
+    MYOFMU_MODEL=data/gait2392_l.json CARGO_TARGET_DIR=target/left cargo build --release \
+        || { echo "error: building the left-leg FMU failed" >&2; exit 1; }
+fi
+
 printf '\n== pytest tests/python\n'
 .venv/bin/python -m pytest tests/python -ra "$@"
 rc=$?

@@ -9,7 +9,9 @@ packed beside it. The dynamics are :mod:`myofmu_tools.pedal_dynamics`.
   outputs  contact.position.{x,y,z}, contact.velocity.*, contact.acceleration.*,
            contact.pitch, contact.pitch_rate, contact.pitch_acceleration
                                         the pad's contact point on the foot and the foot's pitch
-                                        rolling on it (the leg's motion_input = 1 inputs)
+                                        rolling on it (the leg's motion_input = 1 inputs), in
+                                        the plane z = pedal_z (parameter; negative for a left
+                                        foot)
            pad.normal.{x,y,z}           the direction the foot presses (the travel direction)
            pedal.travel, pedal.speed, pedal.acceleration, pedal.spring_force, pedal.push
            energy.work, energy.stored, energy.damped, energy.stops   (J, from the start)
@@ -27,6 +29,9 @@ from myofmu_tools.pedal_dynamics import Pedal, PedalParameters, PedalState
 
 PARAMETERS = ("mass", "preload", "stiffness", "stiffness3", "damping", "travel",
               "stop_stiffness", "stop_damping")
+# The pedal's plane (z of the pad's contact point): under the right foot by default, its mirror
+# image (negative) under the left.
+PEDAL_Z = cm.ClutchSetup().pedal_z
 
 
 class DynamicPedal(Fmi2Slave):
@@ -37,7 +42,8 @@ class DynamicPedal(Fmi2Slave):
         super().__init__(**kwargs)
         defaults = PedalParameters()
         self.params = {k: getattr(defaults, k) for k in PARAMETERS}
-        for name in PARAMETERS:
+        self.params["pedal_z"] = PEDAL_Z
+        for name in PARAMETERS + ("pedal_z",):
             self.register_variable(Real(
                 name, start=self.params[name], causality=Fmi2Causality.parameter,
                 variability=Fmi2Variability.fixed,
@@ -65,8 +71,8 @@ class DynamicPedal(Fmi2Slave):
         self._configure()
 
     def _configure(self):
-        self.pedal = Pedal(PedalParameters(**self.params))
-        self.setup = cm.ClutchSetup(travel=self.params["travel"])
+        self.pedal = Pedal(PedalParameters(**{k: self.params[k] for k in PARAMETERS}))
+        self.setup = cm.ClutchSetup(travel=self.params["travel"], pedal_z=self.params["pedal_z"])
         rest = self.pedal.rest()
         self.state = rest.as_list()
         self.start_stored = self.pedal.stored(rest)

@@ -33,8 +33,10 @@ class PedalParameters:
     stiffness3: float = 2.0e4    # N/m^3, progressive part (67.5 N more at 150 mm)
     damping: float = 15.0        # N s/m
     travel: float = 0.150        # m, the floor stop
-    stop_stiffness: float = 2.0e5   # N/m, both stops
-    stop_damping: float = 400.0     # N s/m, both stops (only while in contact)
+    # Both stops: rubber buffers, stiff enough to hold the pad within a millimetre, damped
+    # near critically (2 sqrt(k m) = 346 N s/m) so the pad does not bounce off them.
+    stop_stiffness: float = 2.0e4   # N/m
+    stop_damping: float = 300.0     # N s/m (only while in contact)
     substep: float = 2.5e-4      # s, largest RK4 substep
 
     def spring_force(self, s: float) -> float:

@@ -37,12 +37,19 @@ from myofmu_tools.fmu_runner import LegFMU
 # The pedal's outputs the leg takes.
 PAD_OUTPUTS = list(cm.contact_at(cm.ClutchSetup(), 0.0)) + [f"pad.normal.{a}" for a in "xyz"]
 FORCE = [f"foot.applied_force.{a}" for a in "xyz"]
-LEG_RECORD = FORCE + [
-    "foot.applied_force_angle", "foot.applied_force_lateral", "pad.max_normal_force",
-    "pad.demand", "seat.normal_force", "contact.position_error", "contact.pitch_error",
-] + [f"leg.q.{c}" for c in ("hip_flexion_r", "knee_angle_r", "ankle_angle_r")] + [
-    f"muscle.{m}.activation" for m in ("vas_int_r", "rect_fem_r", "soleus_r", "med_gas_r",
-                                        "glut_max1_r", "tib_ant_r")]
+MAIN_MUSCLES = ("vas_int", "rect_fem", "soleus", "med_gas", "glut_max1", "tib_ant")
+
+
+def leg_record(side: str = "r") -> list[str]:
+    """The leg outputs recorded in the loop, for a leg of this side."""
+    return FORCE + [
+        "foot.applied_force_angle", "foot.applied_force_lateral", "pad.max_normal_force",
+        "pad.demand", "seat.normal_force", "contact.position_error", "contact.pitch_error",
+    ] + [f"leg.q.{c[:-1]}{side}" for c in cm.LEG] + [
+        f"muscle.{m}_{side}.activation" for m in MAIN_MUSCLES]
+
+
+LEG_RECORD = leg_record("r")
 PEDAL_RECORD = ["pedal.travel", "pedal.speed", "pedal.spring_force", "pedal.push",
                 "energy.work", "energy.stored", "energy.damped", "energy.stops"]
 
@@ -87,12 +94,13 @@ class Demand:
         return self.rest_force
 
 
-def leg_start(criterion: int = 2, fatigue_model: int = 0) -> tuple[dict, dict]:
+def leg_start(criterion: int = 2, fatigue_model: int = 0,
+              polygon: bool = False) -> tuple[dict, dict]:
     """The leg's Integer and Real start values in the loop: foot contact, the foot's force
     chosen by minimal muscular activity (criterion 2, the pedal-force study's eq. 10), the
     pedal's pad point on the foot, a seat cushion, the pelvis on the seat."""
     integers = {"motion_input": 1, "foot_load": 1, "criterion": criterion,
-                "fatigue_model": fatigue_model}
+                "fatigue_model": fatigue_model, "capacity_polygon": int(polygon)}
     reals = dict(cm.CONTACT_PARAMETERS, **{"seat.max_force": cm.SEAT_MAX_FORCE})
     reals.update({f"q.{c}": v for c, v in cm.ClutchSetup().pelvis().items()})
     return integers, reals
@@ -101,19 +109,23 @@ def leg_start(criterion: int = 2, fatigue_model: int = 0) -> tuple[dict, dict]:
 def run_fmpy_loop(leg_fmu, pedal_fmu, demand: Demand | None = None, dt: float = 0.002,
                   stop_time: float | None = None, criterion: int = 2, fatigue_model: int = 0,
                   leg_record=LEG_RECORD, pedal_record=PEDAL_RECORD,
-                  rollback: tuple[float, float] | None = None) -> dict:
+                  rollback: tuple[float, float] | None = None, polygon: bool = False,
+                  pedal_z: float | None = None, progress=None) -> dict:
     """Run the pair in a Gauss-Seidel fmpy loop; return recorded arrays per communication point.
 
     Row k holds the time t_k, the demand, the leg's outputs of t_k and the pedal's state at t_k
     (before its step). ``rollback = (t_a, t_b)``: at t_a both FMU states are taken; at t_b the
     pair is set back to them and runs t_a..t_b again; the rerun's rows are returned under
     ``replay`` (and the first run's rows of that span under ``first``) for comparison.
+    ``pedal_z``: the pedal's plane (the DynamicPedal parameter; negative for a left foot).
+    ``progress(k, n)`` is called every 500 steps.
     """
     demand = demand or Demand()
     stop_time = demand.end_time if stop_time is None else stop_time
     n = int(round(stop_time / dt))
-    pedal = LegFMU(pedal_fmu, instance="pedal")
-    integers, reals = leg_start(criterion, fatigue_model)
+    pedal = LegFMU(pedal_fmu, instance="pedal",
+                   parameters=None if pedal_z is None else {"pedal_z": pedal_z})
+    integers, reals = leg_start(criterion, fatigue_model, polygon)
     start = dict(zip(PAD_OUTPUTS, pedal.get(PAD_OUTPUTS)))
     start["pad.normal_force"] = demand(0.0)
     leg = LegFMU(leg_fmu, instance="leg", integers=integers, parameters=reals,
@@ -136,6 +148,8 @@ def run_fmpy_loop(leg_fmu, pedal_fmu, demand: Demand | None = None, dt: float = 
             pedal.fmu.setReal(force_in, force)
             pedal.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=dt)
             rows[k] = [t, demand(t)] + list(leg.fmu.getReal(lrefs)) + list(precord)
+            if progress is not None and k % 500 == 0:
+                progress(k, n)
 
         out: dict = {}
         if rollback is None:

@@ -7,7 +7,11 @@ FMUs:
   ``subject_fmu``   the FMU of the subject01 model, built once per session with
                     ``MYOFMU_MODEL=data/subject01_r.json`` into ``CARGO_TARGET_DIR=target/subject01``
                     (so the default FMU is not clobbered), or $MYOFMU_SUBJECT_FMU.
-  ``pedal_fmu``     the PythonFMU spring pedal (myofmu_tools.pedal_slave), built into a temp folder.
+  ``left_fmu``      the left-leg FMU (``data/gait2392_l.json``) of the main job, built with
+                    ``CARGO_TARGET_DIR=target/left`` (scripts/test.sh builds it first), or
+                    $MYOFMU_LEFT_FMU.
+  ``pedal_fmu``     the PythonFMU spring pedal (myofmu_tools.pedal_slave), built into a temp folder;
+  ``dynamic_pedal_fmu`` the pedal with its own dynamics (myofmu_tools.dynamic_pedal_slave).
 Both Rust FMUs are copied into the session's temp folder first, so a later build does not
 change an FMU under a running test.
 
@@ -30,7 +34,7 @@ import pytest
 import myofmu_tools
 from myofmu_tools import clutch_motion as cm
 from myofmu_tools.build_pedal import build_dynamic_pedal_fmu, build_pedal_fmu
-from myofmu_tools.paths import DEFAULT_FMU, REFERENCE
+from myofmu_tools.paths import DEFAULT_FMU, LEFT_FMU, LEFT_MODEL, LEFT_TARGET, REFERENCE
 
 ROOT = Path(__file__).resolve().parents[2]
 SUBJECT_MODEL = "data/subject01_r.json"
@@ -95,6 +99,22 @@ def subject_fmu(tmp_path_factory, fmu_path) -> Path:
             pytest.fail(f"the subject01 build made no FMU under {SUBJECT_TARGET} "
                         f"(found {found})", pytrace=False)
     shutil.copy(built, dst)
+    return dst
+
+
+@pytest.fixture(scope="session")
+def left_fmu(tmp_path_factory, fmu_path) -> Path:
+    """The left-leg FMU. Depends on fmu_path so the default FMU is copied before this build."""
+    dst = tmp_path_factory.mktemp("left") / "myofmu.fmu"
+    if os.environ.get("MYOFMU_LEFT_FMU"):
+        shutil.copy(os.environ["MYOFMU_LEFT_FMU"], dst)
+        return dst
+    env = dict(os.environ, MYOFMU_MODEL=LEFT_MODEL, CARGO_TARGET_DIR=str(LEFT_TARGET))
+    r = subprocess.run(["cargo", "build", "--release"], cwd=ROOT, env=env,
+                       capture_output=True, text=True)
+    if r.returncode != 0 or not LEFT_FMU.is_file():
+        pytest.fail(f"building the left-leg FMU failed:\n{r.stderr[-4000:]}", pytrace=False)
+    shutil.copy(LEFT_FMU, dst)
     return dst
 
 

@@ -46,15 +46,17 @@ def test_the_pedal_dynamics_keep_their_ledger():
     assert abs(b["error"]) < 1e-3 * b["work"], b
     assert b["stops"] > 0.0 and b["damped"] > 0.0
     p = PedalParameters()
-    # settled on the floor stop: pressed into it by the push less the spring
-    squeeze = (260.0 - p.spring_force(p.travel)) / p.stop_stiffness
-    assert on_floor == pytest.approx(p.travel + squeeze, rel=1e-4)
-    assert abs(x.s) < 1e-3 and abs(x.v) < 1e-3    # back at rest
+    # settled on the floor stop: pressed into it by the push less the spring there
+    s = p.travel
+    for _ in range(50):
+        s = p.travel + (260.0 - p.spring_force(s)) / p.stop_stiffness
+    assert on_floor == pytest.approx(s, rel=1e-4)
+    assert abs(x.s - x0.s) < 1e-4 and abs(x.v) < 1e-3    # back at rest on its stop
 
 
 @pytest.fixture(scope="module")
 def loop(fmu_path, dynamic_pedal_fmu):
-    return pl.run_fmpy_loop(fmu_path, dynamic_pedal_fmu, DEMAND, dt=0.002, rollback=(0.7, 1.1))
+    return pl.run_fmpy_loop(fmu_path, dynamic_pedal_fmu, DEMAND, dt=0.002, rollback=(0.4, 0.8))
 
 
 def test_the_leg_pushes_and_the_pedal_moves(loop):
@@ -65,11 +67,16 @@ def test_the_leg_pushes_and_the_pedal_moves(loop):
     assert np.max(np.abs(f @ n - rec["demand"])) < 1e-9
     # The pad goes to the floor (200 N beats the spring's 187.5 N there) and comes back.
     travel = rec["pedal.pedal.travel"]
-    assert travel.max() > 0.150 and travel.max() < 0.151
+    assert travel.max() > 0.150 and travel.max() < 0.152
     assert abs(travel[-1]) < 2e-3
-    # In the hold, the pedal at rest on its floor stop, the spring force is what the table says.
+    # In the hold the pad rests on its floor stop, pressed into it by the demand less the
+    # spring: the spring force is then the demand less the stop's push.
     hold = (rec["time"] > 1.2) & (rec["time"] < 1.55)
-    assert np.allclose(rec["pedal.pedal.spring_force"][hold], 187.5, atol=0.2)
+    p = PedalParameters()
+    s = rec["pedal.pedal.travel"][hold]
+    assert np.allclose(rec["pedal.pedal.spring_force"][hold], [p.spring_force(x) for x in s])
+    assert np.allclose(p.stop_stiffness * (s - p.travel) + rec["pedal.pedal.spring_force"][hold],
+                       200.0, atol=0.05)
     # The foot stays on the pad: the contact error is the solver's tolerance, never out of reach.
     assert rec["leg.contact.position_error"].max() < 1e-9
     assert rec["leg.contact.pitch_error"].max() < 1e-9

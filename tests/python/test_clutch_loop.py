@@ -1,0 +1,96 @@
+"""The main job (myofmu_tools.clutch_loop): the left leg presses the dynamic clutch pedal.
+
+* The left-leg FMU (data/gait2392_l.json) has the OpenSim names of a left leg and passes
+  fmpy's validation.
+* Two presses of the main job with fatigue: the files are written, everything is finite, the
+  foot stays on the pad, the energy ledger closes, the per-press table is read at the holds.
+* The left leg is the right leg's mirror image: the same loop with the pedal in the mirrored
+  plane gives the right leg's values (z components and lateral deviations negated) to 1e-9.
+* The three-compartment model tires the leg over the presses: the largest normal force falls.
+"""
+import numpy as np
+import pytest
+from fmpy.validation import validate_fmu
+
+from myofmu_tools import clutch_loop as job
+from myofmu_tools import pedal_loop as pl
+from myofmu_tools.fmu_runner import LegFMU
+
+
+def test_the_left_fmu_is_a_left_leg(left_fmu):
+    assert validate_fmu(str(left_fmu)) == []
+    with LegFMU(left_fmu) as leg:
+        names = set(leg.vr)
+    for c in ("hip_flexion_l", "knee_angle_l", "ankle_angle_l"):
+        assert f"leg.q.{c}" in names and f"q.{c}" in names
+    assert "muscle.soleus_l.force" in names and "muscle.soleus_r.force" not in names
+
+
+@pytest.fixture(scope="module")
+def left(left_fmu):
+    return job.run(left_fmu, "l", presses=2, dt=0.002, fatigue_model=1)
+
+
+@pytest.fixture(scope="module")
+def right(fmu_path):
+    return job.run(fmu_path, "r", presses=2, dt=0.002, fatigue_model=1)
+
+
+def test_two_presses_of_the_main_job(left, tmp_path):
+    rec = left
+    assert len(rec["time"]) == 6300
+    for k in rec["columns"]:
+        assert np.all(np.isfinite(rec[k])), k
+    assert rec["leg.contact.position_error"].max() < 1e-9
+    assert pl.energy_balance(rec)["relative_error"] < 0.01
+    assert rec["pedal.pedal.travel"].max() > 0.150
+    presses = job.per_press(rec)
+    assert [p["press"] for p in presses] == [1, 2]
+    for p in presses:
+        # read in the hold: the demand is the peak, the leg can press far more
+        assert p["demand_percent"] == pytest.approx(100 * 200.0 / p["max_normal_force"], rel=1e-9)
+        assert 0.0 < p["demand_percent"] < 50.0
+    # the polygon in the hold: along some direction the leg presses far more than the demand
+    # (a negative value: along that direction the foot can only pull)
+    k = int(np.searchsorted(rec["time"], 2.0))
+    assert max(rec[f"leg.{n}"][k] for n in job.POLYGON) > 200.0
+    job.plot(rec, presses, tmp_path / "clutch_loop.png")
+    assert (tmp_path / "clutch_loop.png").stat().st_size > 50_000
+
+
+def test_the_left_leg_mirrors_the_right(left, right):
+    flip = {"leg.foot.applied_force.z", "leg.foot.applied_force_lateral"}
+    compared = 0
+    for k in left["columns"]:
+        kr = k.replace("_l.", "_r.").replace("_l", "_r") if k not in right else k
+        if kr not in right:
+            continue
+        a, b = left[k], right[kr] * (-1.0 if k in flip else 1.0)
+        assert np.max(np.abs(a - b)) <= 1e-9 * (1.0 + np.max(np.abs(b))), k
+        compared += 1
+    assert compared == len(left["columns"])
+
+
+def test_the_three_compartment_model_tires_the_leg_over_the_presses(left_fmu):
+    rec = job.run(left_fmu, "l", presses=3, dt=0.004, fatigue_model=2)
+    force = [p["max_normal_force"] for p in job.per_press(rec)]
+    assert force[0] > force[1] > force[2]
+    assert force[2] < 0.995 * force[0]
+
+
+def test_the_main_job_command(left_fmu, tmp_path):
+    """scripts/clutch_loop.py as setup_and_run.sh runs it (one press, to keep it short)."""
+    import subprocess
+    import sys
+
+    from myofmu_tools.paths import ROOT
+    from myofmu_tools.tables import read_csv_table
+
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "clutch_loop.py"), "--fmu",
+                        str(left_fmu), "--presses", "1", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr[-3000:]
+    assert "press  1: largest normal force" in r.stdout
+    table = read_csv_table(tmp_path / "clutch_loop.csv")
+    assert len(table["time"]) == 3150
+    assert (tmp_path / "clutch_loop.png").stat().st_size > 50_000

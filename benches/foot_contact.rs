@@ -197,7 +197,7 @@ fn main() {
         componentEnvironment: std::ptr::null_mut(),
     };
     // motion_input; then with the seat, the foot force chosen on a pad and the polygon.
-    for (mode, pad, polygon) in [(0, 0, 0), (1, 0, 0), (1, 1, 0), (1, 1, 1)] {
+    for (mode, pad, polygon) in [(0, 0, 0), (1, 0, 0), (1, 1, 0), (1, 2, 0), (1, 1, 1)] {
         let mut in_vr: Vec<u32> = Vec::new();
         let mut rows: Vec<Vec<f64>> = Vec::new();
         if mode == 0 {
@@ -257,7 +257,7 @@ fn main() {
                     let r = vr(name);
                     assert_eq!(fmi2SetInteger(c, &r, 1, &v), fmi2Status_fmi2OK);
                 }
-                if pad == 1 {
+                if pad > 0 {
                     let a = (-15.0f64).to_radians();
                     for (name, v) in [
                         ("seat.max_force", 1000.0),
@@ -302,7 +302,7 @@ fn main() {
         }
         println!(
             "motion_input {mode}, foot_load {pad}{}, capacity_polygon {polygon}: {n} steps x 3, {} inputs set, all {} Real outputs read",
-            if pad == 1 { " and the seat" } else { "" },
+            if pad > 0 { " and the seat" } else { "" },
             in_vr.len(),
             outs.len()
         );

@@ -322,17 +322,15 @@ fn the_foot_point_jacobian_is_the_derivative_of_its_position() {
     let mut jw = jv;
     point_jacobian(&m, &ws, foot, &p, &mut jv, &mut jw);
     let h = 1e-6;
-    for c in 0..m.n_leg() {
+    for (c, j) in jv.iter().enumerate().take(m.n_leg()) {
         let k = myofmu::model::PELVIS_DOF + c;
         let (mut qp, mut qm) = (q.clone(), q.clone());
         qp[k] += h;
         qm[k] -= h;
         let fd = (point(&mut ws, &qp) - point(&mut ws, &qm)) / (2.0 * h);
         assert!(
-            (fd - jv[c]).norm() < 1e-8,
-            "coordinate {c}: Jacobian {:?}, differences {:?}",
-            jv[c],
-            fd
+            (fd - j).norm() < 1e-8,
+            "coordinate {c}: Jacobian {j:?}, differences {fd:?}"
         );
     }
 }

@@ -92,5 +92,5 @@ def test_the_main_job_command(left_fmu, tmp_path):
     assert r.returncode == 0, r.stdout + r.stderr[-3000:]
     assert "press  1: largest normal force" in r.stdout
     table = read_csv_table(tmp_path / "clutch_loop.csv")
-    assert len(table["time"]) == 3150
+    assert len(table["time"]) == 3200      # 0.2 s lead and one 6.2 s cycle at 2 ms
     assert (tmp_path / "clutch_loop.png").stat().st_size > 50_000

@@ -197,7 +197,15 @@ fn main() {
         componentEnvironment: std::ptr::null_mut(),
     };
     // motion_input; then with the seat, the foot force chosen on a pad and the polygon.
+    // MYOFMU_BENCH_CASE=mode,foot_load,polygon (e.g. 1,1,0) runs that case alone (for perf).
+    let only = std::env::var("MYOFMU_BENCH_CASE").ok();
     for (mode, pad, polygon) in [(0, 0, 0), (1, 0, 0), (1, 1, 0), (1, 2, 0), (1, 1, 1)] {
+        if only
+            .as_deref()
+            .is_some_and(|o| o != format!("{mode},{pad},{polygon}"))
+        {
+            continue;
+        }
         let mut in_vr: Vec<u32> = Vec::new();
         let mut rows: Vec<Vec<f64>> = Vec::new();
         if mode == 0 {

@@ -377,3 +377,123 @@ fn contact_seat_and_chosen_foot_force_together() {
     }
     unsafe { assert_eq!(fmi2FreeFMUstate(f.c, &mut save), OK) };
 }
+
+/// A long run through every new mode at once, as a pedal model drives it: foot contact, the
+/// seat, the foot force chosen (both ways: by the criterion and by minimal joint torques), the
+/// polygon, and the three-compartment fatigue (a state that moves every step). 2400 steps of
+/// five sizes, held still and moving in turns; every 400 steps a span of 60 is run, rolled
+/// back with the FMU state and run again, bit for bit; the foot presses the demand and stays
+/// on its target, every output is finite, nothing is allocated.
+#[test]
+fn soak_every_pedal_mode_with_fatigue_and_rollbacks() {
+    use crate::support::alloc_counter::allocations;
+    let a = (-15.0f64).to_radians();
+    let applied = [
+        "foot.applied_force.x",
+        "foot.applied_force.y",
+        "foot.applied_force.z",
+    ]
+    .map(vr);
+    let pad_vrs = [
+        "pad.normal.x",
+        "pad.normal.y",
+        "pad.normal.z",
+        "pad.normal_force",
+    ]
+    .map(vr);
+    for foot_load in [1, 2] {
+        let mut tg = Target::new();
+        let f = contact_fmu(&format!("soak_{foot_load}"));
+        assert_eq!(
+            f.set_integer(
+                &[vr("foot_load"), vr("capacity_polygon"), vr("fatigue_model")],
+                &[foot_load, 1, 2]
+            ),
+            OK
+        );
+        f.set("seat.max_force", 1000.0);
+        f.set("reserve_tolerance", 1e6);
+        let (vrs, vals) = tg.inputs(0.0);
+        f.setup(0.0);
+        assert_eq!(f.set_real(&vrs, &vals), OK);
+        f.exit_init();
+        let outs = output_vrs();
+        let err = vr("contact.position_error");
+        let sizes = [1e-4, 1e-3, 2.5e-3, 5e-3, 1e-2];
+        // The instants: held still for 100 steps, then moving for 100, in turns.
+        let (mut t, mut moving_t) = (0.0f64, 0.0f64);
+        let mut plan = Vec::new();
+        for k in 0..2400 {
+            let h = sizes[(k / 7) % sizes.len()];
+            let moving = (k / 100) % 2 == 1;
+            plan.push((t, moving_t, h));
+            t += h;
+            if moving {
+                moving_t += h;
+            }
+        }
+        let demand = |k: usize| 60.0 + 40.0 * (k as f64 * 0.01).sin().abs();
+        // Made before the run, so the allocation count is the FMU's alone.
+        let inputs: Vec<_> = plan.iter().map(|&(_, tm, _)| tg.inputs(tm)).collect();
+        let mut values = vec![0.0; outs.len()];
+        let mut step = |k: usize, values: &mut Vec<f64>| -> [f64; 3] {
+            let (t, _, h) = plan[k];
+            let (vrs, vals) = &inputs[k];
+            assert_eq!(f.set_real(vrs, vals), OK);
+            assert_eq!(
+                f.set_real(&pad_vrs, &[a.cos(), a.sin(), 0.0, demand(k)]),
+                OK
+            );
+            assert_eq!(f.do_step(t, h), OK, "step {k}: {:?}", f.messages());
+            let s = unsafe { fmi2GetReal(f.c, outs.as_ptr(), outs.len(), values.as_mut_ptr()) };
+            assert_eq!(s, OK);
+            let mut fv = [0.0; 3];
+            unsafe { assert_eq!(fmi2GetReal(f.c, applied.as_ptr(), 3, fv.as_mut_ptr()), OK) };
+            fv
+        };
+        let mut allocated = 0;
+        let mut k = 0;
+        while k < plan.len() {
+            if k % 400 == 200 && k + 60 <= plan.len() {
+                let mut save: fmi2FMUstate = std::ptr::null_mut();
+                unsafe { assert_eq!(fmi2GetFMUstate(f.c, &mut save), OK) };
+                let first: Vec<_> = (k..k + 60)
+                    .map(|j| {
+                        step(j, &mut values);
+                        bits(&values)
+                    })
+                    .collect();
+                unsafe { assert_eq!(fmi2SetFMUstate(f.c, save), OK) };
+                for (i, j) in (k..k + 60).enumerate() {
+                    step(j, &mut values);
+                    assert_eq!(bits(&values), first[i], "foot_load {foot_load} step {j}");
+                }
+                unsafe { assert_eq!(fmi2FreeFMUstate(f.c, &mut save), OK) };
+                k += 60;
+                continue;
+            }
+            let before = allocations();
+            let fv = step(k, &mut values);
+            allocated += allocations() - before;
+            let normal = fv[0] * a.cos() + fv[1] * a.sin();
+            assert!(
+                (normal - demand(k)).abs() < 1e-9,
+                "foot_load {foot_load} step {k}: normal {normal}"
+            );
+            assert!(values.iter().all(|v| v.is_finite()), "step {k}");
+            let mut e = 0.0;
+            unsafe { assert_eq!(fmi2GetReal(f.c, &err, 1, &mut e), OK) };
+            assert!(
+                e < 1e-9,
+                "foot_load {foot_load} step {k}: contact error {e}"
+            );
+            k += 1;
+        }
+        assert_eq!(
+            allocated, 0,
+            "foot_load {foot_load}: {allocated} allocations"
+        );
+        // The three-compartment model tired the muscles over the run.
+        assert!(f.real("muscle.soleus_r.fatigue") < 1.0);
+    }
+}

@@ -436,7 +436,7 @@ fn soak_every_pedal_mode_with_fatigue_and_rollbacks() {
         // Made before the run, so the allocation count is the FMU's alone.
         let inputs: Vec<_> = plan.iter().map(|&(_, tm, _)| tg.inputs(tm)).collect();
         let mut values = vec![0.0; outs.len()];
-        let mut step = |k: usize, values: &mut Vec<f64>| -> [f64; 3] {
+        let step = |k: usize, values: &mut Vec<f64>| -> [f64; 3] {
             let (t, _, h) = plan[k];
             let (vrs, vals) = &inputs[k];
             assert_eq!(f.set_real(vrs, vals), OK);

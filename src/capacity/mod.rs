@@ -559,11 +559,13 @@ impl Capacity {
         }
 
         let sset = settings.simplex;
-        let run = |cws: &mut CapacityWorkspace,
-                   st: &mut CapacityStatus,
-                   slot: Slot,
-                   m: usize,
-                   n: usize|
+        // `same`: leading columns unchanged since the previous LP (the polygon's).
+        let run_same = |cws: &mut CapacityWorkspace,
+                        st: &mut CapacityStatus,
+                        slot: Slot,
+                        m: usize,
+                        n: usize,
+                        same: usize|
          -> Option<f64> {
             let k = slot.index(nl);
             let lp = Lp {
@@ -575,7 +577,9 @@ impl Capacity {
                 lower: &cws.lower[..n],
                 upper: &cws.upper[..n],
             };
-            let info = cws.simplex.solve(&lp, &mut cws.bases[k], &sset);
+            let info = cws
+                .simplex
+                .solve_same_prefix(&lp, &mut cws.bases[k], &sset, same);
             cws.lp_info[k] = info;
             st.iterations += info.iterations;
             st.warm_started += info.warm_started as u32;
@@ -600,6 +604,11 @@ impl Capacity {
                 }
             }
         };
+        let run = |cws: &mut CapacityWorkspace,
+                   st: &mut CapacityStatus,
+                   slot: Slot,
+                   m: usize,
+                   n: usize| run_same(cws, st, slot, m, n, 0);
         let skip = |cws: &mut CapacityWorkspace, st: &mut CapacityStatus, slot: Slot| {
             cws.lp_info[slot.index(nl)] = SolveInfo {
                 status: Status::Infeasible,
@@ -950,16 +959,26 @@ impl Capacity {
             let cap = settings.foot_force_cap.abs();
             let bx = cap.is_finite().then_some((-cap, cap));
             let rot = ws.bodies[0].rot;
+            // One LP family: the muscle columns, their boxes and the rows' right-hand side
+            // are filled once; each direction rewrites its scalar column only, and the
+            // kernel keeps the muscle columns it copied for the first.
+            fill_muscles(cws, &all[..nl], 1);
+            cws.b[..nl].copy_from_slice(&cws.tau_own);
             for k in 0..POLYGON_DIRECTIONS {
+                let Some((lo, hi)) = bx else {
+                    skip(cws, &mut st, Slot::Polygon(k));
+                    continue;
+                };
                 let d = polygon_direction(&rot, k);
-                let mut g = [0.0; MAX_LEG];
-                let mut b = [0.0; MAX_LEG];
                 for c in 0..nl {
-                    g[c] = jv[c].dot(&d);
-                    b[c] = cws.tau_own[c];
+                    cws.a[nm * nl + c] = -jv[c].dot(&d);
                 }
-                let v = scalar_lp(cws, &mut st, Slot::Polygon(k), true, &all[..nl], &g, &b, bx);
-                cws.out.polygon[k] = v;
+                cws.lower[nm] = lo;
+                cws.upper[nm] = hi;
+                cws.c[nm] = 1.0;
+                let same = if k == 0 { 0 } else { nm };
+                let v = run_same(cws, &mut st, Slot::Polygon(k), nl, nm + 1, same);
+                cws.out.polygon[k] = v.unwrap_or(0.0);
             }
         }
         st.foot_singular = cws.out.foot_singular;

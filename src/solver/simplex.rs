@@ -144,6 +144,10 @@ impl Basis {
 #[derive(Clone, Debug)]
 pub struct DualSimplex {
     n_max: usize,
+    /// Rows and leading structural columns of the last solve now in `cols` (see
+    /// [`DualSimplex::solve_same_prefix`]).
+    last_m: usize,
+    cols_ready: usize,
     /// Basis inverse by rows, zero-padded to MAX_ROWS so every dot product is fixed-width.
     binv: [[f64; MAX_ROWS]; MAX_ROWS],
     /// The columns of A (then the artificials), zero-padded.
@@ -173,14 +177,15 @@ pub struct Lp<'a> {
 }
 
 impl Lp<'_> {
-    fn valid(&self) -> bool {
+    /// Shapes, finiteness and bounds; the first `checked` columns of `a` are known finite.
+    fn valid(&self, checked: usize) -> bool {
         self.m <= MAX_ROWS
             && self.a.len() == self.m * self.n
             && self.b.len() == self.m
             && self.c.len() == self.n
             && self.lower.len() == self.n
             && self.upper.len() == self.n
-            && finite_sum(self.a).is_finite()
+            && finite_sum(&self.a[checked.min(self.n) * self.m..]).is_finite()
             && finite_sum(self.b).is_finite()
             && finite_sum(self.c).is_finite()
             && self
@@ -196,6 +201,8 @@ impl DualSimplex {
         let nt = n_max + MAX_ROWS;
         DualSimplex {
             n_max,
+            last_m: 0,
+            cols_ready: 0,
             binv: [[0.0; MAX_ROWS]; MAX_ROWS],
             cols: vec![[0.0; MAX_ROWS]; nt],
             xb: [0.0; MAX_ROWS],
@@ -218,9 +225,30 @@ impl DualSimplex {
 
     /// Solves `lp`, warm-starting from and updating `basis`. Allocates nothing.
     pub fn solve(&mut self, lp: &Lp, basis: &mut Basis, s: &SimplexSettings) -> SolveInfo {
+        self.solve_same_prefix(lp, basis, s, 0)
+    }
+
+    /// As [`DualSimplex::solve`], the caller promising that the first `same` columns of
+    /// `lp.a` are those of the previous solve (same rows): they are neither copied nor
+    /// checked again. A family of LPs that differ in one column (the force polygon's
+    /// directions) spends most of a warm solve on that copy otherwise. A promise the kernel
+    /// can see is wrong (other rows, more columns than it holds) is ignored.
+    pub fn solve_same_prefix(
+        &mut self,
+        lp: &Lp,
+        basis: &mut Basis,
+        s: &SimplexSettings,
+        same: usize,
+    ) -> SolveInfo {
         let mut info = SolveInfo::default();
-        if !lp.valid() || lp.n > self.n_max || basis.at_upper.len() < lp.n + lp.m {
+        let same = if lp.m == self.last_m {
+            same.min(self.cols_ready).min(lp.n)
+        } else {
+            0
+        };
+        if !lp.valid(same) || lp.n > self.n_max || basis.at_upper.len() < lp.n + lp.m {
             info.status = Status::InvalidInput;
+            self.cols_ready = 0;
             return info;
         }
         let (m, n) = (lp.m, lp.n);
@@ -228,7 +256,7 @@ impl DualSimplex {
         let cscale = 1.0 + lp.c.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         let tol_d = s.tol_dual * cscale;
         // Element-wise into place: a stack temporary copied whole stalls on store forwarding.
-        for j in 0..n {
+        for j in same..n {
             let src = &lp.a[j * m..j * m + m];
             let dst = &mut self.cols[j];
             for i in 0..MAX_ROWS {
@@ -240,6 +268,8 @@ impl DualSimplex {
             c[k] = 1.0;
             self.cols[n + k] = c;
         }
+        self.last_m = m;
+        self.cols_ready = n;
         self.y = [0.0; MAX_ROWS];
 
         let warm = s.warm_start && basis.valid && basis.m == m && basis.n == n;

@@ -9,6 +9,7 @@ use myofmu::solver::simplex::{Basis, DualSimplex, Lp, SimplexSettings};
 use myofmu::solver::testgen::Rng;
 use myofmu::solver::{Problem, Status};
 
+#[derive(Clone)]
 struct P {
     m: usize,
     n: usize,
@@ -254,4 +255,40 @@ fn dependent_rows_and_fixed_variables() {
         assert!(gap.abs() < 1e-9 && feas < 1e-9, "gap {gap} feas {feas}");
         check_against_clarabel(&p, info.objective);
     }
+}
+
+/// A family of LPs that differ in their last column (the force polygon's directions): the
+/// kernel told that the other columns are unchanged gives what a full solve gives, bit for
+/// bit; a promise it can see is wrong (another row count) is ignored.
+#[test]
+fn a_family_sharing_its_columns_solves_as_full_solves() {
+    let mut rng = Rng::new(29);
+    let s = SimplexSettings::default();
+    let (mut reuse, mut full) = (DualSimplex::new(50), DualSimplex::new(50));
+    let base = random(&mut rng, 7, 43, true);
+    let mut bases_r: Vec<Basis> = (0..12).map(|_| Basis::new(50)).collect();
+    let mut bases_f = bases_r.clone();
+    for round in 0..3 {
+        for k in 0..12 {
+            let mut p = base.clone();
+            let t = k as f64 * 0.5 + round as f64 * 0.01;
+            for i in 0..7 {
+                p.a[43 * 7 + i] = (t + i as f64).sin() * 0.5;
+            }
+            let same = if k == 0 { 0 } else { 43 };
+            let a = reuse.solve_same_prefix(&p.lp(), &mut bases_r[k], &s, same);
+            let b = full.solve(&p.lp(), &mut bases_f[k], &s);
+            assert_eq!(a.status, b.status, "round {round} direction {k}");
+            assert_eq!(a.objective.to_bits(), b.objective.to_bits());
+            assert_eq!(a.iterations, b.iterations);
+            assert_eq!(&reuse.x[..p.n], &full.x[..p.n]);
+        }
+    }
+    // Another row count: the promise cannot hold and is not taken.
+    let small = random(&mut rng, 5, 43, true);
+    let mut b1 = Basis::new(50);
+    let mut b2 = Basis::new(50);
+    let a = reuse.solve_same_prefix(&small.lp(), &mut b1, &s, 43);
+    let b = full.solve(&small.lp(), &mut b2, &s);
+    assert_eq!(a.objective.to_bits(), b.objective.to_bits());
 }

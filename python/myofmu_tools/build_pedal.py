@@ -19,7 +19,7 @@ from myofmu_tools.paths import ROOT
 
 PACKAGE = Path(__file__).resolve().parent
 # What the slave module needs of the package, packed into the FMU's resources.
-PACKED = ("__init__.py", "clutch_motion.py", "pedal_dynamics.py")
+PACKED = ("__init__.py", "clutch_motion.py", "pedal_dynamics.py", "slave_variables.py")
 
 
 def _build(slave: str, model: str, dest, **options) -> Path:

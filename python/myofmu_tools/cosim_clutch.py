@@ -46,13 +46,12 @@ def leg_start_values() -> tuple[dict, dict]:
     return {"motion_input": 1}, reals
 
 
-def run_cosim(leg_fmu, pedal_fmu, stop_time: float = 2.0, dt: float = 0.002,
-              leg_record=LEG_RECORD, pedal_record=PEDAL_RECORD) -> dict:
-    """Run leg + pedal for ``stop_time``; return recorded values per step (lists) and status."""
-    from libcosimpy.CosimEnums import CosimExecutionState
+def load_pair(leg_fmu, pedal_fmu, dt: float):
+    """A libcosim execution of step ``dt`` with the leg and the pedal FMU loaded: the
+    execution, both slaves (keep them alive with it), their indices and their variables'
+    references by name."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimObserver import CosimObserver
     from libcosimpy.CosimSlave import CosimLocalSlave
 
     log_output_level(CosimLogLevel.WARNING)
@@ -65,6 +64,16 @@ def run_cosim(leg_fmu, pedal_fmu, stop_time: float = 2.0, dt: float = 0.002,
         raise RuntimeError(f"libcosim could not load the FMUs (leg {li}, pedal {pi})")
     lv = {v.name.decode(): v.reference for v in ex.slave_variables(li)}
     pv = {v.name.decode(): v.reference for v in ex.slave_variables(pi)}
+    return ex, leg, pedal, li, pi, lv, pv
+
+
+def run_cosim(leg_fmu, pedal_fmu, stop_time: float = 2.0, dt: float = 0.002,
+              leg_record=LEG_RECORD, pedal_record=PEDAL_RECORD) -> dict:
+    """Run leg + pedal for ``stop_time``; return recorded values per step (lists) and status."""
+    from libcosimpy.CosimEnums import CosimExecutionState
+    from libcosimpy.CosimObserver import CosimObserver
+
+    ex, leg, pedal, li, pi, lv, pv = load_pair(leg_fmu, pedal_fmu, dt)
     connections = [(pi, pv[n], li, lv[n]) for n in pedal_outputs()]
     connections += [(li, lv[f"tau.{c}"], pi, pv[f"leg.tau.{c}"]) for c in WORK_COORDS]
     connections += [(li, lv[f"leg.qd.{c}"], pi, pv[f"leg.qd.{c}"]) for c in WORK_COORDS]

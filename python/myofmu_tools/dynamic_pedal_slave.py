@@ -1,8 +1,8 @@
 """The clutch pedal with its own dynamics as a PythonFMU co-simulation slave (the closed loop).
 
 myofmu_tools.build_pedal builds it (``build_dynamic_pedal_fmu``): this file becomes the FMU's
-slave module DynamicPedal.py, with myofmu_tools/{__init__,clutch_motion,pedal_dynamics}.py
-packed beside it. The dynamics are :mod:`myofmu_tools.pedal_dynamics`.
+slave module DynamicPedal.py, with myofmu_tools/{__init__,clutch_motion,pedal_dynamics,
+slave_variables}.py packed beside it. The dynamics are :mod:`myofmu_tools.pedal_dynamics`.
 
   input    foot.applied_force.{x,y,z}   the force of the foot on the pad (ground, N): the leg's
                                         output under foot_load = 1 or 2
@@ -25,6 +25,7 @@ import math
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
 
 from myofmu_tools import clutch_motion as cm
+from myofmu_tools.slave_variables import register_inputs, register_outputs
 from myofmu_tools.pedal_dynamics import Pedal, PedalParameters, PedalState
 
 PARAMETERS = ("mass", "preload", "stiffness", "stiffness3", "damping", "travel",
@@ -55,17 +56,9 @@ class DynamicPedal(Fmi2Slave):
         self.outputs += ["pedal.travel", "pedal.speed", "pedal.acceleration",
                          "pedal.spring_force", "pedal.push", "energy.work", "energy.stored",
                          "energy.damped", "energy.stops"]
-        for name in self.outputs:
-            self.values[name] = 0.0
-            self.register_variable(Real(name, causality=Fmi2Causality.output,
-                                        getter=lambda n=name: self.values[n]))
+        register_outputs(self, self.outputs, self.values)
         self.inputs = [f"foot.applied_force.{a}" for a in "xyz"]
-        for name in self.inputs:
-            self.values[name] = 0.0
-            self.register_variable(Real(
-                name, start=0.0, causality=Fmi2Causality.input,
-                getter=lambda n=name: self.values[n],
-                setter=lambda v, n=name: self.values.__setitem__(n, v)))
+        register_inputs(self, self.inputs, self.values)
         # The pad at rest from the start, so a master that reads the outputs before
         # fmi2ExitInitializationMode (libcosim does) gets a place the foot can reach.
         self._configure()

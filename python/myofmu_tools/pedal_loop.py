@@ -209,24 +209,14 @@ def run_libcosim_loop(leg_fmu, pedal_fmu, demand: Demand | None = None, dt: floa
                       leg_record=LEG_RECORD, pedal_record=PEDAL_RECORD) -> dict:
     """The pair in libcosim's fixed-step master, N(t) through an override manipulator."""
     from libcosimpy.CosimEnums import CosimExecutionState
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
-    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    from myofmu_tools.cosim_clutch import load_pair
 
     demand = demand or Demand()
     stop_time = demand.end_time if stop_time is None else stop_time
-    log_output_level(CosimLogLevel.WARNING)
-    ex = CosimExecution.from_step_size(step_size=int(round(dt * 1e9)))
-    leg = CosimLocalSlave(fmu_path=str(leg_fmu), instance_name="leg")
-    pedal = CosimLocalSlave(fmu_path=str(pedal_fmu), instance_name="pedal")
-    li = ex.add_local_slave(local_slave=leg)
-    pi = ex.add_local_slave(local_slave=pedal)
-    if li < 0 or pi < 0:
-        raise RuntimeError(f"libcosim could not load the FMUs (leg {li}, pedal {pi})")
-    lv = {v.name.decode(): v.reference for v in ex.slave_variables(li)}
-    pv = {v.name.decode(): v.reference for v in ex.slave_variables(pi)}
+    ex, leg, pedal, li, pi, lv, pv = load_pair(leg_fmu, pedal_fmu, dt)
     connections = [(pi, pv[k], li, lv[k]) for k in PAD_OUTPUTS]
     connections += [(li, lv[k], pi, pv[k]) for k in FORCE]
     for c in connections:

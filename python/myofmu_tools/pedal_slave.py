@@ -29,6 +29,7 @@ import math
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
 
 from myofmu_tools import clutch_motion as cm
+from myofmu_tools.slave_variables import register_inputs, register_outputs
 
 WORK_COORDS = ["hip_flexion_r", "knee_angle_r", "ankle_angle_r"]
 
@@ -51,17 +52,9 @@ class ClutchPedal(Fmi2Slave):
         self.outputs = list(cm.contact_at(cm.ClutchSetup(), 0.0))
         self.outputs += [f"foot.{k}.{a}" for k in ("force", "point", "torque") for a in "xyz"]
         self.outputs += ["pedal.travel", "pedal.force", "work.joints", "work.pedal"]
-        for name in self.outputs:
-            self.values[name] = 0.0
-            self.register_variable(Real(name, causality=Fmi2Causality.output,
-                                        getter=lambda n=name: self.values[n]))
+        register_outputs(self, self.outputs, self.values)
         self.inputs = [f"leg.{p}.{c}" for p in ("tau", "qd") for c in WORK_COORDS]
-        for name in self.inputs:
-            self.values[name] = 0.0
-            self.register_variable(Real(
-                name, start=0.0, causality=Fmi2Causality.input,
-                getter=lambda n=name: self.values[n],
-                setter=lambda v, n=name: self.values.__setitem__(n, v)))
+        register_inputs(self, self.inputs, self.values)
 
     def _setup(self):
         p = self.params

@@ -174,7 +174,8 @@ def plot(rec: dict, presses: list[dict], path: Path) -> None:
     a.plot(n, fmax, "ko-", label="largest normal force")
     a.set_ylim(0.9 * min(fmax), 1.02 * max(fmax))
     fall = 100.0 * (1.0 - fmax[-1] / fmax[0])
-    a.text(0.02, 0.04, f"press {n[-1]} against press 1: {fall:.2f} % less", transform=a.transAxes)
+    said = f"{fall:.2f} % less" if abs(fall) >= 0.005 else "the same"
+    a.text(0.02, 0.92, f"press {n[-1]} against press 1: {said}", transform=a.transAxes)
     a.set_xlabel("press")
     a.ticklabel_format(useOffset=False)
     a.set_ylabel("largest normal force at the end of the hold (N)")
@@ -183,7 +184,7 @@ def plot(rec: dict, presses: list[dict], path: Path) -> None:
         a2.plot(n, [p[f"{m}_fatigue"] for p in presses], lw=0.8, label=f"{m}_{side} capacity")
     a2.set_ylabel("remaining capacity (fatigue output)")
     a2.ticklabel_format(useOffset=False)
-    a2.legend(loc="lower left", fontsize=7)
+    a2.legend(loc="lower right", fontsize=7)
     a.set_title("the maximal force over the presses")
     for x in ax[:2].ravel():
         x.set_xlim(t[0], t[-1])

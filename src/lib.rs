@@ -19,6 +19,7 @@
 
 pub mod analysis;
 pub mod capacity;
+mod choices;
 pub mod fatigue;
 pub mod fmi;
 pub mod fmu;

@@ -70,31 +70,19 @@ pub enum Criterion {
     Physiological = 6,
 }
 
-impl TryFrom<i32> for Criterion {
-    type Error = String;
-    fn try_from(c: i32) -> Result<Criterion, String> {
-        Ok(match c {
-            1 => Criterion::SumForce2,
-            2 => Criterion::SumRelForce2,
-            3 => Criterion::SumStress2,
-            4 => Criterion::MinMax,
-            5 => Criterion::SumActivationP,
-            6 => Criterion::Physiological,
-            _ => return Err(format!("criterion = {c}: 1 to 6")),
-        })
-    }
-}
+crate::choices::integer_choices!(Criterion, "criterion", "1 to 6", {
+    1 => SumForce2,
+    2 => SumRelForce2,
+    3 => SumStress2,
+    4 => MinMax,
+    5 => SumActivationP,
+    6 => Physiological,
+});
 
-impl TryFrom<i32> for TendonMode {
-    type Error = String;
-    fn try_from(c: i32) -> Result<TendonMode, String> {
-        match c {
-            0 => Ok(TendonMode::Rigid),
-            1 => Ok(TendonMode::Compliant),
-            _ => Err(format!("tendon = {c}: 0 (rigid) or 1 (compliant)")),
-        }
-    }
-}
+crate::choices::integer_choices!(TendonMode, "tendon", "0 (rigid) or 1 (compliant)", {
+    0 => Rigid,
+    1 => Compliant,
+});
 
 impl Criterion {
     fn on_activation(self) -> bool {

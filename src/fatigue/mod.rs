@@ -38,19 +38,11 @@ pub enum FatigueModel {
     ThreeCompartment = 2,
 }
 
-impl TryFrom<i32> for FatigueModel {
-    type Error = String;
-    fn try_from(i: i32) -> Result<FatigueModel, String> {
-        match i {
-            0 => Ok(FatigueModel::None),
-            1 => Ok(FatigueModel::GiatPh),
-            2 => Ok(FatigueModel::ThreeCompartment),
-            _ => Err(format!(
-                "fatigue_model = {i}: 0 (none), 1 (Giat pH) or 2 (three-compartment)"
-            )),
-        }
-    }
-}
+crate::choices::integer_choices!(FatigueModel, "fatigue_model", "0 (none), 1 (Giat pH) or 2 (three-compartment)", {
+    0 => None,
+    1 => GiatPh,
+    2 => ThreeCompartment,
+});
 
 impl FatigueModel {
     pub fn index(self) -> i64 {

@@ -17,16 +17,10 @@ pub enum Derivatives {
     Estimated = 1,
 }
 
-impl TryFrom<i32> for Derivatives {
-    type Error = String;
-    fn try_from(v: i32) -> Result<Self, String> {
-        match v {
-            0 => Ok(Derivatives::Inputs),
-            1 => Ok(Derivatives::Estimated),
-            _ => Err(format!("derivatives = {v}: 0 (inputs) or 1 (estimated)")),
-        }
-    }
-}
+crate::choices::integer_choices!(Derivatives, "derivatives", "0 (inputs) or 1 (estimated)", {
+    0 => Inputs,
+    1 => Estimated,
+});
 
 /// Committed q samples, newest first: `len` of them at times `t`, rows of `q`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

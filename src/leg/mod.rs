@@ -44,16 +44,10 @@ pub enum Exertion {
     Maximal = 1,
 }
 
-impl TryFrom<i32> for Exertion {
-    type Error = String;
-    fn try_from(v: i32) -> Result<Self, String> {
-        match v {
-            0 => Ok(Exertion::Task),
-            1 => Ok(Exertion::Maximal),
-            _ => Err(format!("exertion = {v}: 0 (task) or 1 (maximal)")),
-        }
-    }
-}
+crate::choices::integer_choices!(Exertion, "exertion", "0 (task) or 1 (maximal)", {
+    0 => Task,
+    1 => Maximal,
+});
 
 /// Where the leg's posture comes from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -67,18 +61,10 @@ pub enum MotionInput {
     FootContact = 1,
 }
 
-impl TryFrom<i32> for MotionInput {
-    type Error = String;
-    fn try_from(v: i32) -> Result<Self, String> {
-        match v {
-            0 => Ok(MotionInput::Joints),
-            1 => Ok(MotionInput::FootContact),
-            _ => Err(format!(
-                "motion_input = {v}: 0 (joints) or 1 (foot contact)"
-            )),
-        }
-    }
-}
+crate::choices::integer_choices!(MotionInput, "motion_input", "0 (joints) or 1 (foot contact)", {
+    0 => Joints,
+    1 => FootContact,
+});
 
 /// What changes from instant to instant.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -120,19 +106,11 @@ pub enum FootLoad {
     MinTorque = 2,
 }
 
-impl TryFrom<i32> for FootLoad {
-    type Error = String;
-    fn try_from(v: i32) -> Result<Self, String> {
-        match v {
-            0 => Ok(FootLoad::Inputs),
-            1 => Ok(FootLoad::Chosen),
-            2 => Ok(FootLoad::MinTorque),
-            _ => Err(format!(
-                "foot_load = {v}: 0 (inputs), 1 (chosen by the leg, the static optimisation's criterion) or 2 (chosen by the leg, minimal joint torques)"
-            )),
-        }
-    }
-}
+crate::choices::integer_choices!(FootLoad, "foot_load", "0 (inputs), 1 (chosen by the leg, the static optimisation's criterion) or 2 (chosen by the leg, minimal joint torques)", {
+    0 => Inputs,
+    1 => Chosen,
+    2 => MinTorque,
+});
 
 /// The pad the foot presses under `FootLoad::Chosen`: its normal (ground, into the pad;
 /// normalised when used), the normal force the foot presses with (N), Coulomb friction.

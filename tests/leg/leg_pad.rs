@@ -20,17 +20,16 @@ fn leg() -> Leg {
 
 /// A seated driver with the foot on the pedal, halfway down.
 fn pressing(leg: &Leg, normal_force: f64, friction: f64) -> Inputs {
-    let mut i = leg.inputs();
-    let m = leg.model();
-    for (name, v) in [
-        ("pelvis_tilt", -0.2),
-        ("pelvis_ty", 0.4),
-        ("hip_flexion_r", 1.9),
-        ("knee_angle_r", -1.0),
-        ("ankle_angle_r", -0.1),
-    ] {
-        i.q[m.coordinate_index(name).unwrap()] = v;
-    }
+    let mut i = crate::posed(
+        leg,
+        &[
+            ("pelvis_tilt", -0.2),
+            ("pelvis_ty", 0.4),
+            ("hip_flexion_r", 1.9),
+            ("knee_angle_r", -1.0),
+            ("ankle_angle_r", -0.1),
+        ],
+    );
     i.pad.normal = pedal_normal();
     i.pad.normal_force = normal_force;
     i.pad.friction = friction;

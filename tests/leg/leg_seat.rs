@@ -16,18 +16,16 @@ fn model() -> Model {
 
 /// A driver on the seat, leg at rest: pelvis tilted back, thigh near horizontal, knee bent.
 fn seated(leg: &Leg) -> Inputs {
-    let mut i = leg.inputs();
-    let m = leg.model();
-    for (name, v) in [
-        ("pelvis_tilt", -0.2),
-        ("pelvis_ty", 0.6),
-        ("hip_flexion_r", 1.6),
-        ("knee_angle_r", -1.4),
-        ("ankle_angle_r", 0.1),
-    ] {
-        i.q[m.coordinate_index(name).unwrap()] = v;
-    }
-    i
+    crate::posed(
+        leg,
+        &[
+            ("pelvis_tilt", -0.2),
+            ("pelvis_ty", 0.6),
+            ("hip_flexion_r", 1.6),
+            ("knee_angle_r", -1.4),
+            ("ankle_angle_r", 0.1),
+        ],
+    )
 }
 
 fn run(seat: f64) -> (Leg, Params, Outputs) {

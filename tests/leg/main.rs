@@ -6,3 +6,13 @@ mod support;
 mod leg_memory;
 mod leg_pad;
 mod leg_seat;
+
+/// The leg's default inputs with the named coordinates set (rad, m), the others at zero.
+fn posed(leg: &myofmu::leg::Leg, q: &[(&str, f64)]) -> myofmu::leg::Inputs {
+    let mut i = leg.inputs();
+    let m = leg.model();
+    for &(name, v) in q {
+        i.q[m.coordinate_index(name).expect("a coordinate of the model")] = v;
+    }
+    i
+}

@@ -39,18 +39,10 @@ pub enum CapacityMode {
     KeepTask = 1,
 }
 
-impl TryFrom<i32> for CapacityMode {
-    type Error = String;
-    fn try_from(i: i32) -> Result<CapacityMode, String> {
-        match i {
-            0 => Ok(CapacityMode::OthersFree),
-            1 => Ok(CapacityMode::KeepTask),
-            _ => Err(format!(
-                "capacity_mode = {i}: 0 (others free) or 1 (keep the task)"
-            )),
-        }
-    }
-}
+crate::choices::integer_choices!(CapacityMode, "capacity_mode", "0 (others free) or 1 (keep the task)", {
+    0 => OthersFree,
+    1 => KeepTask,
+});
 
 /// How [`Capacity::muscle_bounds`] sets the fiber velocity of the compliant equilibrium.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -501,9 +493,13 @@ impl Capacity {
         let mut jv = [Vector3::zeros(); MAX_LEG];
         let mut jw = [Vector3::zeros(); MAX_LEG];
         cws.tau_own.copy_from_slice(&tau[..nl]);
+        // The point whose Jacobian `jv`, `jw` hold: the foot LPs below reuse it when the load
+        // is applied at the foot point itself (a pad).
+        let mut jacobian_at = None;
         if *load != ExternalLoad::default() {
             let p = Vector3::from(load.point);
             point_jacobian(model, ws, self.foot, &p, &mut jv, &mut jw);
+            jacobian_at = Some(p);
             let (f, t) = (Vector3::from(load.force), Vector3::from(load.torque));
             for k in 0..nl {
                 cws.tau_own[k] += jv[k].dot(&f) + jw[k].dot(&t);
@@ -854,7 +850,9 @@ impl Capacity {
         let d = if d_ok { d / dn } else { Vector3::zeros() };
         let rp = foot_st.rot * Vector3::from(settings.foot_point);
         let p = foot_st.pos + rp;
-        point_jacobian(model, ws, self.foot, &p, &mut jv, &mut jw);
+        if jacobian_at != Some(p) {
+            point_jacobian(model, ws, self.foot, &p, &mut jv, &mut jw);
+        }
         cws.out.foot_singular = false;
         // Force F d on the surroundings: R f = tau_own + Jᵀ (F d) (eq. 37-40).
         {

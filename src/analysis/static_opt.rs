@@ -17,7 +17,11 @@
 //!
 //! Criteria 1-4 optimise forces, 5-6 activations; every one is solved as a separable convex
 //! problem with box bounds and one equality row per leg coordinate, by the warm-started dual
-//! kernel ([`crate::solver::DualSolver`]); criterion 4 (min-max, an LP) goes through Clarabel.
+//! kernel ([`crate::solver::DualSolver`]). Criterion 4 (min-max, an LP with many minimisers)
+//! is solved in two stages, as the tiny quadratic term of its definition implies: the
+//! smallest level `t*` by [`crate::solver::minmax`] (warm dual simplex), then the
+//! least-squares forces within the caps of that level by the dual kernel. Clarabel solving
+//! the whole problem at once is the reference it is tested against.
 //! Reserves: one ideal actuator per leg coordinate with optimal torque `reserve_torque`,
 //! priced like the most expensive muscle at full activation, so they only carry what the
 //! muscles cannot.
@@ -47,9 +51,14 @@ pub const SUPPORT_PRICE: f64 = 1e-2;
 pub const PAD_PRICE: f64 = 1e-6;
 use crate::muscle::curves::activation_rate;
 use crate::muscle::thelen::{FiberVelocity, Thelen};
-use crate::solver::lp::minimise_max_ratio;
-use crate::solver::reference::default_settings;
+use crate::solver::minmax::{cap, MinMax};
+use crate::solver::simplex::Basis;
 use crate::solver::{DualSolver, PowerCost, Problem, QuadraticCost, Settings, Status};
+
+/// Criterion 4's caps are taken at `t* (1 + MINMAX_SLACK)`: at `t*` itself the box is only
+/// just feasible (a face of zero width), which the dual kernel's multipliers would have to
+/// reach at infinity. The slack moves a capped force by `MINMAX_SLACK` of its cap.
+pub const MINMAX_SLACK: f64 = 1e-6;
 
 /// Recruitment criterion (the FMU's `criterion` parameter).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -124,11 +133,18 @@ impl Default for SoSettings {
 }
 
 /// Per-instance static-optimisation workspace and results. Sized once from the model;
-/// [`StaticOptimization::solve`] allocates nothing except for criterion 4 (Clarabel).
+/// [`StaticOptimization::solve`] allocates nothing.
 #[derive(Clone, Debug)]
 pub struct StaticOptimization {
     muscles: MuscleModels,
     solver: DualSolver,
+    /// Criterion 4's level, and the box of that level with unit weights (its tie-break).
+    minmax: MinMax,
+    minmax_lower: Vec<f64>,
+    minmax_upper: Vec<f64>,
+    unit: Vec<f64>,
+    /// Criterion 4's level this step (NaN under the other criteria).
+    pub minmax_level: f64,
     /// Problem data: `m` rows (leg coordinates), `n` = muscles + reserves, column-major.
     a: Vec<f64>,
     b: Vec<f64>,
@@ -193,6 +209,11 @@ impl StaticOptimization {
         StaticOptimization {
             muscles,
             solver: DualSolver::new(n, m, Settings::default()).expect("default settings are valid"),
+            minmax: MinMax::new(n, m),
+            minmax_lower: vec![0.0; n],
+            minmax_upper: vec![0.0; n],
+            unit: vec![1.0; n],
+            minmax_level: f64::NAN,
             a: vec![0.0; m * n],
             b: vec![0.0; m],
             lower: vec![0.0; n],
@@ -224,6 +245,7 @@ impl StaticOptimization {
     /// Forgets the warm start.
     pub fn reset(&mut self) {
         self.solver.reset();
+        self.minmax.reset();
     }
 
     /// Force bounds at the current lengths and speeds (after `model.evaluate`), scaled per
@@ -369,16 +391,50 @@ impl StaticOptimization {
             &self.lower[..n],
             &self.upper[..n],
         );
-        let status;
-        let x: &[f64] = if crit == Criterion::MinMax {
-            let sol = minimise_max_ratio(&self.scale[..n], &prob, 1e-9, default_settings());
-            status = sol.status;
-            self.iterations = sol.iterations;
-            // Stored in `weights` only to hand the solution on without allocating again.
-            self.weights[..n].copy_from_slice(&sol.x);
-            &self.weights[..n]
+        let status = if crit == Criterion::MinMax {
+            // The level, then the least-squares forces within its caps (min t + ε Σ x², ε
+            // tiny: t* first, then the tie-break; every variable weighs alike, as in the
+            // Clarabel form it is tested against).
+            let info = self.minmax.level(
+                &self.scale[..n],
+                &prob,
+                &mut self.minmax_lower[..n],
+                &mut self.minmax_upper[..n],
+            );
+            self.minmax_level = info.level;
+            if info.status.is_solved() {
+                let t = info.level * (1.0 + MINMAX_SLACK);
+                for j in 0..n {
+                    (self.minmax_lower[j], self.minmax_upper[j]) =
+                        cap(self.lower[j], self.upper[j], self.scale[j], t);
+                }
+                let capped = Problem::new(
+                    m,
+                    n,
+                    &self.a[..m * n],
+                    &self.b,
+                    &self.minmax_lower[..n],
+                    &self.minmax_upper[..n],
+                );
+                let cost = QuadraticCost::new(&self.unit[..n]);
+                let mut status = self.solver.solve(&capped, &cost);
+                let mut iterations = self.solver.info().iterations;
+                if !status.is_solved() {
+                    // Multipliers from far away (another criterion's, or a level whose caps
+                    // bind other muscles) can stall in this thin box; from zero they do not.
+                    self.solver.reset();
+                    status = self.solver.solve(&capped, &cost);
+                    iterations += self.solver.info().iterations;
+                }
+                self.iterations = info.pivots + iterations;
+                status
+            } else {
+                self.iterations = info.pivots;
+                info.status
+            }
         } else {
-            status = if on_act && settings.activation_exponent != 2.0 {
+            self.minmax_level = f64::NAN;
+            let status = if on_act && settings.activation_exponent != 2.0 {
                 self.solver.solve(
                     &prob,
                     &PowerCost::new(&self.weights[..n], settings.activation_exponent),
@@ -388,8 +444,9 @@ impl StaticOptimization {
                     .solve(&prob, &QuadraticCost::new(&self.weights[..n]))
             };
             self.iterations = self.solver.info().iterations;
-            self.solver.x()
+            status
         };
+        let x = self.solver.x();
         self.status = status;
         if !status.is_solved() {
             return status;
@@ -481,6 +538,16 @@ impl StaticOptimization {
     /// Variables of this step's problem: muscles, reserves, the support and the pad's.
     fn n_variables(&self, nm: usize, m: usize) -> usize {
         nm + m + usize::from(self.has_support()) + 2 * usize::from(self.has_pad())
+    }
+
+    /// Criterion 4's simplex basis (with [`StaticOptimization::warm_start`], what a restored
+    /// state needs to repeat the following steps bit for bit).
+    pub fn minmax_basis(&self) -> &Basis {
+        self.minmax.basis()
+    }
+
+    pub fn set_minmax_basis(&mut self, basis: &Basis) {
+        self.minmax.set_basis(basis);
     }
 
     pub fn set_warm_start(&mut self, lambda: &[f64]) -> Result<(), &'static str> {

@@ -327,13 +327,15 @@ pub struct Memory {
     pub history: History,
     /// The previous step's activations (criterion 6).
     pub carry: Carry,
-    /// The static optimisation's multipliers (warm start), filled by [`Leg::save`];
-    /// `so_warm` false under criterion 4, which leaves none.
+    /// The static optimisation's multipliers (warm start), filled by [`Leg::save`]
+    /// (`so_warm` false before the first solve).
     pub so_lambda: Vec<f64>,
     pub so_warm: bool,
     /// The capacity LPs' warm-start bases: the running copy is the Leg's, this one is filled
     /// by [`Leg::save`] and put back by [`Leg::restore`].
     pub cap_bases: Vec<Basis>,
+    /// Criterion 4's simplex basis (its level's warm start), the same way.
+    pub so_basis: Basis,
     /// Fatigue state (`Fatigue::state`) now, and the drive the evaluation leaves for the
     /// step that follows it.
     pub fatigue_state: Vec<f64>,
@@ -572,6 +574,7 @@ impl Leg {
             so_lambda: vec![0.0; self.model.n_leg()],
             so_warm: false,
             cap_bases: self.cws.bases().to_vec(),
+            so_basis: self.so.minmax_basis().clone(),
             fatigue_state: self.fatigue.state().to_vec(),
             drive: vec![0.0; nm],
             contact_q: vec![0.0; self.model.n_leg()],
@@ -619,7 +622,7 @@ impl Leg {
     /// last evaluation failed half-way (its solve may have moved them).
     pub fn save(&self, memory: &mut Memory) {
         memory.cap_bases.clone_from_slice(self.cws.bases());
-        // Criterion 4 goes through Clarabel and leaves no multipliers to warm-start from.
+        memory.so_basis.copy_from(self.so.minmax_basis());
         let lambda = self.so.warm_start();
         memory.so_warm = lambda.len() == memory.so_lambda.len();
         if memory.so_warm {
@@ -639,6 +642,7 @@ impl Leg {
         if !memory.so_warm || self.so.set_warm_start(&memory.so_lambda).is_err() {
             self.so.reset();
         }
+        self.so.set_minmax_basis(&memory.so_basis);
     }
 
     /// Whether `memory` fits this leg and the fatigue model takes its state.
@@ -652,6 +656,12 @@ impl Leg {
             || memory.carry.activation.len() != nm
             || memory.so_lambda.len() != nl
             || memory.cap_bases.len() != self.cws.bases().len()
+            || !memory
+                .cap_bases
+                .iter()
+                .zip(self.cws.bases())
+                .all(|(b, like)| b.fits(like))
+            || !memory.so_basis.fits(self.so.minmax_basis())
             || memory.drive.len() != nm
             || memory.contact_q.len() != nl
             || memory.contact_qd.len() != nl
@@ -667,7 +677,7 @@ impl Leg {
 
     /// The outputs of instant `time` from `inputs`, with what the previous step left in
     /// `memory` (its activations; the multipliers and the drive are updated in it).
-    /// Allocates nothing (criterion 4 excepted: Clarabel).
+    /// Allocates nothing.
     pub fn evaluate(
         &mut self,
         time: f64,

@@ -6,8 +6,10 @@
 //! - [`reference`]: the same problem through Clarabel (interior point), for tests and benches.
 //! - [`simplex`]: the warm-started bounded dual simplex of the capacity LPs; it reports the
 //!   same [`Status`] and [`SolveInfo`] as the dual kernel.
-//! - [`lp`]: linear programs through Clarabel: criterion 4's min-max, and the reference the
+//! - [`lp`]: linear programs through Clarabel: the reference of criterion 4's min-max and of the
 //!   capacity LPs are tested against, with the box-only fast path.
+//! - [`minmax`]: the level of criterion 4's min-max (a Newton iteration of warm simplex
+//!   LPs), exact and allocation-free.
 //! - [`box_lsq`]: least squares in three boxed variables, exact by its faces (the
 //!   minimal-joint-torque foot force).
 //! - [`testgen`]: deterministic synthetic problems of the leg's shape.
@@ -35,6 +37,7 @@ pub mod box_lsq;
 pub mod cost;
 pub mod dual;
 pub mod lp;
+pub mod minmax;
 pub mod reference;
 pub mod settings;
 pub mod simplex;

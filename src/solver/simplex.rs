@@ -97,6 +97,16 @@ impl Basis {
         self.valid = false;
     }
 
+    /// Whether a basis read from elsewhere (a decoded FMU state) fits a slot of `like`'s
+    /// capacity and names only variables it has.
+    pub fn fits(&self, like: &Basis) -> bool {
+        self.at_upper.len() == like.at_upper.len()
+            && (!self.valid
+                || (self.m <= MAX_ROWS
+                    && self.n + self.m <= self.at_upper.len()
+                    && self.basic[..self.m].iter().all(|&b| b < self.n + self.m)))
+    }
+
     /// Appends the basis as bytes (for FMU states): the warm start decides the pivots, so a
     /// restored run repeats the saved one bit for bit only with the same bases.
     pub fn encode(&self, out: &mut Vec<u8>) {

@@ -269,6 +269,162 @@ fn kernel_solutions_match_clarabel_on_the_trial() {
     }
 }
 
+/// Criterion 4 (min-max) by the project's kernel (level by warm simplex LPs, then the
+/// least-squares forces within its caps) against Clarabel, stage by stage: the level against
+/// the whole LP, the forces against the least-squares point within the caps of Clarabel's
+/// level. Rigid and compliant tendon, every 10th row of the trial at 1 kHz (the kernel
+/// warm-started from the row before it).
+#[test]
+fn min_max_kernel_matches_clarabel_on_the_trial() {
+    use myofmu::analysis::TendonMode;
+    use myofmu::solver::lp::minimise_max_ratio;
+    use myofmu::solver::minmax::cap;
+    use myofmu::solver::reference::{reference_settings, solve_qp_reference};
+    use myofmu::solver::{Problem, Status};
+    let Some(tr) = trial() else { return };
+    let m = &tr.model;
+    let nm = m.muscles.len();
+    let mut ws = Workspace::new(m);
+    let ones = vec![1.0; nm];
+    for tendon in [TendonMode::Rigid, TendonMode::Compliant] {
+        let settings = SoSettings {
+            criterion: Criterion::MinMax,
+            tendon,
+            ..Default::default()
+        };
+        let mut so = StaticOptimization::new(m);
+        let (mut worst_t, mut worst_f, mut worst_close) = (0.0f64, 0.0f64, 0.0f64);
+        let (mut iters, mut rows, mut clarabel_worse, mut almost) = (0, 0, 0, 0);
+        for row in 0..1500 {
+            tr.evaluate(&mut ws, row);
+            let st = so.solve(m, &ws, &settings, None, &ones);
+            assert!(
+                st.is_solved(),
+                "row {row}: {st:?} level {}",
+                so.minmax_level
+            );
+            if row % 10 != 0 {
+                continue;
+            }
+            rows += 1;
+            iters += so.iterations;
+            let (prob, _) = so.last_problem(m);
+            let scale: Vec<f64> = (0..prob.n)
+                .map(|j| {
+                    if j < nm {
+                        m.muscles[j].params.max_isometric_force
+                    } else if j < nm + m.n_leg() {
+                        1.0
+                    } else {
+                        f64::INFINITY
+                    }
+                })
+                .collect();
+            // Stage by stage against Clarabel: the level against the whole LP (ε = 0); the
+            // forces against Clarabel's least-squares point within the same caps (those of the
+            // kernel's level: the point moves fast with the level just above t*, 1e-5 F0 for
+            // a level 5e-10 higher, so each stage is checked on the same problem).
+            let r = minimise_max_ratio(&scale, &prob, 0.0, reference_settings());
+            assert!(r.status.is_solved(), "row {row}: Clarabel {:?}", r.status);
+            let rel = (so.minmax_level - r.objective).abs() / r.objective;
+            if r.status != Status::Solved {
+                // Clarabel only almost solved it: then the kernel's level must be no higher,
+                // and reachable (Clarabel finds forces within its caps).
+                let t = so.minmax_level * (1.0 + 1e-10);
+                let (lo, hi): (Vec<f64>, Vec<f64>) = (0..prob.n)
+                    .map(|j| cap(prob.lower[j], prob.upper[j], scale[j], t))
+                    .unzip();
+                let capped = Problem::new(prob.m, prob.n, prob.a, prob.b, &lo, &hi);
+                let q = solve_qp_reference(&capped, &vec![1.0; prob.n], reference_settings());
+                assert!(
+                    so.minmax_level <= r.objective && q.status == Status::Solved,
+                    "row {row}: level {} against Clarabel's {} ({:?}); forces at it {:?}",
+                    so.minmax_level,
+                    r.objective,
+                    r.status,
+                    q.status
+                );
+                almost += 1;
+                continue;
+            }
+            worst_t = worst_t.max(rel);
+            let t = so.minmax_level * (1.0 + myofmu::analysis::static_opt::MINMAX_SLACK);
+            let (lo, hi): (Vec<f64>, Vec<f64>) = (0..prob.n)
+                .map(|j| cap(prob.lower[j], prob.upper[j], scale[j], t))
+                .unzip();
+            let capped = Problem::new(prob.m, prob.n, prob.a, prob.b, &lo, &hi);
+            // Tighter than the reference settings: the least-squares objective is ~1e5 N², and
+            // its gap bounds the forces' error only by its square root.
+            let tight = clarabel::solver::DefaultSettingsBuilder::default()
+                .verbose(false)
+                .tol_gap_abs(1e-14)
+                .tol_gap_rel(1e-15)
+                .tol_feas(1e-13)
+                .tol_ktratio(1e-12)
+                .max_iter(200)
+                .build()
+                .unwrap();
+            let q = solve_qp_reference(&capped, &vec![1.0; prob.n], tight);
+            assert!(q.status.is_solved(), "row {row}: Clarabel {:?}", q.status);
+            // Clarabel's point in this thin box is less accurate than the kernel's: where they
+            // differ by more than 1e-6 F0 the kernel's must be the more accurate point (on its
+            // rows and in its box) with an objective within 1e-8 of Clarabel's.
+            let sq = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>();
+            let outside = |x: &[f64]| {
+                (0..prob.n)
+                    .map(|j| (lo[j] - x[j]).max(x[j] - hi[j]).max(0.0))
+                    .fold(0.0, f64::max)
+            };
+            let res = |x: &[f64]| {
+                (0..prob.m)
+                    .map(|c| {
+                        ((0..prob.n)
+                            .map(|i| prob.a[i * prob.m + c] * x[i])
+                            .sum::<f64>()
+                            - prob.b[c])
+                            .abs()
+                    })
+                    .fold(0.0, f64::max)
+            };
+            let x = so.last_x();
+            assert!(
+                outside(x) == 0.0 && res(x) < 1e-9,
+                "row {row}: kernel point"
+            );
+            let diff = x
+                .iter()
+                .zip(&q.x)
+                .enumerate()
+                .map(|(j, (a, b))| (a - b).abs() / if j < nm { scale[j] } else { 1.0 })
+                .fold(0.0, f64::max);
+            if diff > 1e-6 {
+                let off = |x: &[f64]| res(x).max(outside(x));
+                assert!(
+                    (sq(x) - sq(&q.x)) / sq(&q.x) < 1e-8 && off(&q.x) > off(x),
+                    "row {row}: forces differ by {diff:.1e} F0 and Clarabel's point is no worse: kernel {:.15e} off {:.1e}, Clarabel {:.15e} off {:.1e}",
+                    sq(x), off(x), sq(&q.x), off(&q.x)
+                );
+                clarabel_worse += 1;
+                worst_f = worst_f.max(diff);
+            } else {
+                worst_close = worst_close.max(diff);
+            }
+            // The level is the largest force ratio the kernel's forces reach.
+            let top = (0..nm)
+                .map(|i| so.force[i] / scale[i])
+                .chain(so.reserve.iter().map(|r| r.abs() / settings.reserve_torque))
+                .fold(0.0f64, f64::max);
+            assert!(top <= t * (1.0 + 1e-12), "row {row}: {top}");
+        }
+        eprintln!(
+            "criterion 4, {tendon:?} tendon: {rows} rows; level within {worst_t:.1e} (relative) of Clarabel's ({almost} rows where Clarabel's LP only almost solved: the kernel's level no higher and reachable); forces within {worst_close:.1e} F0 on {} rows, and on {clarabel_worse} rows up to {worst_f:.1e} F0 apart where Clarabel's point is the less accurate one (off its rows or box by more, objective within 1e-8); {:.1} simplex pivots + Newton steps a row",
+            rows - clarabel_worse - almost,
+            iters as f64 / rows as f64
+        );
+        assert!(worst_t < 1e-8, "{tendon:?}: level differs by {worst_t}");
+    }
+}
+
 /// The compliant tendon over the whole trial (every criterion, 1500 rows at 1 kHz): every row
 /// solved and balanced, and bounds of the size the rigid tendon gives (the defect this guards
 /// against left soleus at 113 N of 3772 from the second step on). Prints the reserves and how

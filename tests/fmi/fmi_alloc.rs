@@ -144,14 +144,13 @@ fn warning_and_logged_steps_allocate_nothing() {
     }
 }
 
-/// Every configuration but criterion 4 (Clarabel, which allocates; issue 18 replaces it)
-/// steps without allocating: criteria 1-3, 5, 6 x rigid and compliant tendon x both capacity
-/// modes, with the estimated derivatives in half of them.
+/// Every configuration steps without allocating: criteria 1-6 x rigid and compliant tendon x
+/// both capacity modes, with the estimated derivatives in half of them.
 #[test]
 fn every_configuration_steps_without_allocating() {
     let outs = output_vrs();
     let mut values = vec![0.0; outs.len()];
-    for criterion in [1, 2, 3, 5, 6] {
+    for criterion in [1, 2, 3, 4, 5, 6] {
         for tendon in [0, 1] {
             for mode in [0, 1] {
                 let f = Fmu::new("alloc-config");

@@ -161,3 +161,56 @@ fn restoring_a_state_recovers_from_an_error() {
     assert_eq!(run(&f, 3, 6), expected);
     unsafe { fmi2FreeFMUstate(f.c, &mut s) };
 }
+
+/// Every criterion (criterion 4's simplex basis included) and both tendons: a state taken
+/// from one instance, serialized and set into another that has run another motion (so its
+/// warm starts differ), replays the first instance's next 30 steps bit for bit.
+#[test]
+fn every_criterion_replays_from_a_state_in_another_instance() {
+    let setup = |name: &str, criterion: i32, tendon: i32| {
+        let f = Fmu::new(name);
+        assert_eq!(
+            f.set_integer(&[vr("criterion"), vr("tendon")], &[criterion, tendon]),
+            OK
+        );
+        f.init(0.0);
+        f
+    };
+    for criterion in 1..=6 {
+        for tendon in [0, 1] {
+            let a = setup("replay_a", criterion, tendon);
+            run(&a, 0, 8);
+            let bytes = unsafe {
+                let mut s: fmi2FMUstate = std::ptr::null_mut();
+                let mut size = 0usize;
+                assert_eq!(fmi2GetFMUstate(a.c, &mut s), OK);
+                assert_eq!(fmi2SerializedFMUstateSize(a.c, s, &mut size), OK);
+                let mut buf = vec![0 as std::ffi::c_char; size];
+                assert_eq!(fmi2SerializeFMUstate(a.c, s, buf.as_mut_ptr(), size), OK);
+                assert_eq!(fmi2FreeFMUstate(a.c, &mut s), OK);
+                buf
+            };
+            let expected = run(&a, 8, 38);
+            let b = setup("replay_b", criterion, tendon);
+            for k in 0..6 {
+                let (v, x) = inputs_at(k as f64 * H + 0.53);
+                assert_eq!(b.set_real(&v, &x), OK);
+                assert_eq!(b.do_step(k as f64 * H, H), OK);
+            }
+            unsafe {
+                let mut t: fmi2FMUstate = std::ptr::null_mut();
+                assert_eq!(
+                    fmi2DeSerializeFMUstate(b.c, bytes.as_ptr(), bytes.len(), &mut t),
+                    OK
+                );
+                assert_eq!(fmi2SetFMUstate(b.c, t), OK);
+                assert_eq!(fmi2FreeFMUstate(b.c, &mut t), OK);
+            }
+            assert_eq!(
+                run(&b, 8, 38),
+                expected,
+                "criterion {criterion}, tendon {tendon}"
+            );
+        }
+    }
+}

@@ -7,5 +7,6 @@ mod support;
 mod solver_alloc;
 mod solver_box_lsq;
 mod solver_lp;
+mod solver_minmax;
 mod solver_power;
 mod solver_qp;

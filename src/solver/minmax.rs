@@ -1,0 +1,297 @@
+//! The min-max level of criterion 4, exactly and allocation-free:
+//!
+//! ```text
+//!   t* = min t   subject to   A x = b,   l ≤ x ≤ u,   |x_i| ≤ t s_i
+//! ```
+//!
+//! Why not one LP: the `|x_i| ≤ t s_i` rows (one or two per variable) would exceed the
+//! bounded dual simplex's few rows. For a fixed level `t` the caps are bounds, so the problem
+//! is a feasibility question over the box `B(t) = [max(l, −s t), min(u, s t)]` with only the
+//! `m` equality rows; `t*` is the smallest `t` at which it is feasible.
+//!
+//! Method (a Newton iteration on the infeasibility, in the spirit of Dinkelbach 1967): at
+//! level `t_k` the elastic LP `φ(t_k) = min ‖A x − b‖₁` over `B(t_k)` is solved by the warm
+//! dual simplex ([`super::simplex`]). Its row multipliers `z` (|z| ≤ 1) give, by weak
+//! duality, a lower bound of the infeasibility at every level,
+//! `φ(t) ≥ ψ_z(t) = zᵀb − Σ_j max_{x_j ∈ B_j(t)} (a_jᵀz) x_j`, exact at `t_k`. `ψ_z` is
+//! convex, nonincreasing and piecewise linear (a kink where a cap meets a bound), so its root
+//! is found in one sorted sweep; it is never beyond `t*`. The levels rise monotonically to
+//! `t*` and stop once the box is feasible; each basis is a vertex of the next LP's dual, so
+//! a few warm pivots per level suffice (3-5 levels a step on the gait trial).
+//!
+//! The level alone does not fix `x` (the LP has many minimisers); [`MinMax::level`] returns
+//! `t*` and writes the box `B(t*)` for the caller's tie-break (the static optimisation then
+//! takes the least-squares point in it with its own dual kernel).
+
+// Loops index the bounds, scales and columns of one variable at once; ranges read clearer.
+#![allow(clippy::needless_range_loop)]
+
+use super::dual::Problem;
+use super::settings::Status;
+use super::simplex::{Basis, DualSimplex, Lp, SimplexSettings, MAX_ROWS};
+
+/// Most level (Newton) iterations before giving up.
+const MAX_LEVELS: u32 = 60;
+
+/// What [`MinMax::level`] did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MinMaxInfo {
+    pub status: Status,
+    /// `t*` (NaN unless solved).
+    pub level: f64,
+    /// Levels tried (LPs solved).
+    pub levels: u32,
+    /// Simplex pivots over all levels.
+    pub pivots: u32,
+}
+
+/// Scratch of the min-max level, sized once; keeps its simplex basis as the next step's
+/// warm start.
+#[derive(Clone, Debug)]
+pub struct MinMax {
+    simplex: DualSimplex,
+    basis: Basis,
+    settings: SimplexSettings,
+    n_max: usize,
+    /// The elastic LP: structural columns then `+e_k`, `−e_k` per row.
+    a: Vec<f64>,
+    c: Vec<f64>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    /// (level, slope lost there) of the kinks of `ψ_z` above the current level.
+    kinks: Vec<(f64, f64)>,
+}
+
+impl MinMax {
+    /// Room for `n_max` variables and `m ≤ MAX_ROWS` rows.
+    pub fn new(n_max: usize, m: usize) -> MinMax {
+        assert!(m <= MAX_ROWS, "at most {MAX_ROWS} rows");
+        let nt = n_max + 2 * m;
+        MinMax {
+            simplex: DualSimplex::new(nt),
+            basis: Basis::new(nt),
+            settings: SimplexSettings::default(),
+            n_max,
+            a: vec![0.0; nt * m],
+            c: vec![0.0; nt],
+            lower: vec![0.0; nt],
+            upper: vec![0.0; nt],
+            kinks: Vec::with_capacity(n_max),
+        }
+    }
+
+    /// The warm-start basis (part of a caller's saved state: it decides the pivots).
+    pub fn basis(&self) -> &Basis {
+        &self.basis
+    }
+
+    pub fn set_basis(&mut self, basis: &Basis) {
+        self.basis.copy_from(basis);
+    }
+
+    /// Forgets the warm start.
+    pub fn reset(&mut self) {
+        self.basis.invalidate();
+    }
+
+    /// `t*` of `prob` with the scales `s` (`∞`: no cap; 0: `x_i = 0`), and the box `B(t*)`
+    /// into `lo`, `hi`. Every variable needs a finite bound or a finite scale on each side.
+    /// Infeasible when no level makes the box feasible. Allocates nothing.
+    pub fn level(
+        &mut self,
+        s: &[f64],
+        prob: &Problem,
+        lo: &mut [f64],
+        hi: &mut [f64],
+    ) -> MinMaxInfo {
+        let mut info = MinMaxInfo {
+            level: f64::NAN,
+            ..Default::default()
+        };
+        let (m, n) = (prob.m, prob.n);
+        if prob.validate().is_err()
+            || m > MAX_ROWS
+            || n > self.n_max
+            || s.len() != n
+            || lo.len() != n
+            || hi.len() != n
+            || s.iter().any(|v| v.is_nan() || *v < 0.0)
+        {
+            info.status = Status::InvalidInput;
+            return info;
+        }
+        // Lowest level at which every box is non-empty: l_i ≤ s_i t and −s_i t ≤ u_i.
+        let mut t = 0.0f64;
+        for i in 0..n {
+            let (l, u, si) = (prob.lower[i], prob.upper[i], s[i]);
+            if si.is_finite() {
+                let need = (l.max(-u)).max(0.0);
+                if need > 0.0 {
+                    if si == 0.0 {
+                        info.status = Status::Infeasible;
+                        return info;
+                    }
+                    t = t.max(need / si);
+                }
+            }
+        }
+        let nt = n + 2 * m;
+        let bscale = 1.0 + prob.b.iter().map(|v| v.abs()).sum::<f64>();
+        self.a[..n * m].copy_from_slice(prob.a);
+        for k in 0..m {
+            for (sign, j) in [(1.0, n + 2 * k), (-1.0, n + 2 * k + 1)] {
+                let col = &mut self.a[j * m..(j + 1) * m];
+                col.iter_mut().for_each(|v| *v = 0.0);
+                col[k] = sign;
+            }
+        }
+        self.c[..n].iter_mut().for_each(|v| *v = 0.0);
+        self.c[n..nt].iter_mut().for_each(|v| *v = -1.0);
+        self.lower[n..nt].iter_mut().for_each(|v| *v = 0.0);
+        let mut same = 0;
+        loop {
+            if info.levels >= MAX_LEVELS {
+                info.status = Status::MaxIterations;
+                return info;
+            }
+            info.levels += 1;
+            // The box at level t; the elastic columns can absorb any residual of it.
+            let mut reach = bscale;
+            for i in 0..n {
+                let (l, u) = cap(prob.lower[i], prob.upper[i], s[i], t);
+                if !(l.is_finite() && u.is_finite()) {
+                    info.status = Status::InvalidInput;
+                    return info;
+                }
+                self.lower[i] = l;
+                self.upper[i] = u;
+                let norm: f64 = prob.column(i).iter().map(|v| v.abs()).sum();
+                reach += norm * l.abs().max(u.abs());
+            }
+            self.upper[n..nt].iter_mut().for_each(|v| *v = reach);
+            let lp = Lp {
+                m,
+                n: nt,
+                a: &self.a[..nt * m],
+                b: prob.b,
+                c: &self.c[..nt],
+                lower: &self.lower[..nt],
+                upper: &self.upper[..nt],
+            };
+            let mut r = self
+                .simplex
+                .solve_same_prefix(&lp, &mut self.basis, &self.settings, same);
+            same = nt;
+            info.pivots += r.iterations;
+            if matches!(r.status, Status::MaxIterations | Status::NumericalError) && r.warm_started
+            {
+                // A warm basis can stall on this degenerate LP; the all-artificial start is
+                // the simplex's own fallback.
+                self.basis.invalidate();
+                r = self
+                    .simplex
+                    .solve_same_prefix(&lp, &mut self.basis, &self.settings, same);
+                info.pivots += r.iterations;
+            }
+            if !r.status.is_solved() {
+                info.status = r.status;
+                return info;
+            }
+            let x = &self.simplex.x;
+            let phi: f64 = x[n..nt].iter().sum();
+            // Levels rise to t* from below, so stopping at a residual tolerance would report
+            // a level below t* (by φ over ψ's slope); go on while the levels still rise.
+            let done = phi <= 1e-14 * bscale;
+            let next = if done {
+                None
+            } else {
+                let mut z = [0.0; MAX_ROWS];
+                // z = −y (y the maximisation multipliers): ψ_z(t) = φ(t).
+                for (zk, yk) in z.iter_mut().zip(self.simplex.duals(m)) {
+                    *zk = -yk;
+                }
+                self.root(&z[..m], s, prob, t)
+            };
+            let stalled = next.is_some_and(|v| v <= t * (1.0 + 1e-15));
+            if done || (stalled && phi <= self.settings.tol_primal * bscale) {
+                info.status = Status::Solved;
+                info.level = t;
+                lo.copy_from_slice(&self.lower[..n]);
+                hi.copy_from_slice(&self.upper[..n]);
+                return info;
+            }
+            let Some(next) = next else {
+                info.status = Status::Infeasible;
+                return info;
+            };
+            if stalled {
+                // No progress while still infeasible beyond the tolerance.
+                info.status = Status::NumericalError;
+                return info;
+            }
+            t = next;
+        }
+    }
+
+    /// The root of `ψ_z` above `t` (None: `ψ_z` stays positive, no level is feasible).
+    fn root(&mut self, z: &[f64], s: &[f64], prob: &Problem, t: f64) -> Option<f64> {
+        let m = prob.m;
+        let mut psi: f64 = z.iter().zip(prob.b).map(|(a, b)| a * b).sum();
+        let mut slope = 0.0;
+        self.kinks.clear();
+        for j in 0..prob.n {
+            let col = prob.column(j);
+            let cj: f64 = (0..m).map(|k| col[k] * z[k]).sum();
+            let (l, u) = cap(prob.lower[j], prob.upper[j], s[j], t);
+            psi -= if cj > 0.0 { cj * u } else { cj * l };
+            // The end of the box that c_j pushes against moves with the level until it
+            // meets the bound: from there the term is flat.
+            let until = if cj > 0.0 {
+                prob.upper[j] / s[j]
+            } else if cj < 0.0 {
+                -prob.lower[j] / s[j]
+            } else {
+                continue;
+            };
+            if s[j].is_finite() && until > t {
+                let rate = cj.abs() * s[j];
+                slope += rate;
+                if until.is_finite() {
+                    self.kinks.push((until, rate));
+                }
+            }
+        }
+        if psi <= 0.0 {
+            return Some(t);
+        }
+        self.kinks.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        let mut at = t;
+        for &(k, rate) in &self.kinks {
+            if slope > 0.0 && psi - slope * (k - at) <= 0.0 {
+                return Some(at + psi / slope);
+            }
+            psi -= slope * (k - at);
+            at = k;
+            slope -= rate;
+        }
+        (slope > 1e-300).then(|| at + psi / slope)
+    }
+}
+
+/// The box of a variable at level `t`: `[max(l, −s t), min(u, s t)]`. At the level where
+/// a cap meets the opposite bound (`t = l / s`) rounding can cross the two by an ulp: the
+/// box is then that bound alone.
+#[inline]
+pub fn cap(l: f64, u: f64, s: f64, t: f64) -> (f64, f64) {
+    if !s.is_finite() {
+        return (l, u);
+    }
+    let (lo, hi) = (l.max(-s * t), u.min(s * t));
+    if lo <= hi {
+        (lo, hi)
+    } else if hi < u {
+        (lo, lo)
+    } else {
+        (hi, hi)
+    }
+}

@@ -77,15 +77,13 @@ fn main() {
         };
         let mut so = StaticOptimization::new(&model);
         let mut carry = Carry::new(model.muscles.len());
-        let reps = if crit == 4 { 1 } else { 10 };
+        let reps = 10;
         let (mut t, mut it) = (vec![], 0u64);
+        let (mut levels, mut pivots, mut qp) = (0u64, 0u64, 0u64);
         for _ in 0..reps {
             so.reset();
             carry.clear();
             for (k, f) in frames.iter().enumerate() {
-                if crit == 4 && k % 10 != 0 {
-                    continue;
-                }
                 model.evaluate(&mut ws, &f[0], &f[1], &f[2], &load);
                 let t0 = Instant::now();
                 so.solve(
@@ -98,6 +96,9 @@ fn main() {
                 t.push(t0.elapsed().as_secs_f64());
                 carry.commit(&so, k as f64 * 1e-3);
                 it += so.iterations as u64;
+                levels += so.minmax_info.levels as u64;
+                pivots += so.minmax_info.pivots as u64;
+                qp += so.minmax_qp_iterations as u64;
             }
         }
         let n = t.len();
@@ -109,6 +110,14 @@ fn main() {
             "  criterion {crit}: {med:8.2} us median per step, {:.2} iterations mean ({n} steps)",
             it as f64 / n as f64
         );
+        if crit == 4 {
+            println!(
+                "    (min-max: {:.2} levels, {:.2} simplex pivots, {:.2} dual-kernel iterations for the forces, a step)",
+                levels as f64 / n as f64,
+                pivots as f64 / n as f64,
+                qp as f64 / n as f64
+            );
+        }
     }
     // Model evaluation per step, for the whole picture.
     let mut t = vec![];

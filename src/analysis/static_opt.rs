@@ -51,8 +51,7 @@ pub const SUPPORT_PRICE: f64 = 1e-2;
 pub const PAD_PRICE: f64 = 1e-6;
 use crate::muscle::curves::activation_rate;
 use crate::muscle::thelen::{FiberVelocity, Thelen};
-use crate::solver::minmax::{cap, MinMax};
-use crate::solver::simplex::Basis;
+use crate::solver::minmax::{cap, MinMax, MinMaxInfo, MinMaxWarm};
 use crate::solver::{DualSolver, PowerCost, Problem, QuadraticCost, Settings, Status};
 
 /// Criterion 4's caps are taken at `t* (1 + MINMAX_SLACK)`: at `t*` itself the box is only
@@ -143,8 +142,11 @@ pub struct StaticOptimization {
     minmax_lower: Vec<f64>,
     minmax_upper: Vec<f64>,
     unit: Vec<f64>,
-    /// Criterion 4's level this step (NaN under the other criteria).
+    /// Criterion 4's level this step (NaN under the other criteria), what finding it took,
+    /// and the dual kernel's iterations for the forces within its caps.
     pub minmax_level: f64,
+    pub minmax_info: MinMaxInfo,
+    pub minmax_qp_iterations: u32,
     /// Problem data: `m` rows (leg coordinates), `n` = muscles + reserves, column-major.
     a: Vec<f64>,
     b: Vec<f64>,
@@ -214,6 +216,8 @@ impl StaticOptimization {
             minmax_upper: vec![0.0; n],
             unit: vec![1.0; n],
             minmax_level: f64::NAN,
+            minmax_info: MinMaxInfo::default(),
+            minmax_qp_iterations: 0,
             a: vec![0.0; m * n],
             b: vec![0.0; m],
             lower: vec![0.0; n],
@@ -402,6 +406,8 @@ impl StaticOptimization {
                 &mut self.minmax_upper[..n],
             );
             self.minmax_level = info.level;
+            self.minmax_info = info;
+            self.minmax_qp_iterations = 0;
             if info.status.is_solved() {
                 let t = info.level * (1.0 + MINMAX_SLACK);
                 for j in 0..n {
@@ -427,6 +433,7 @@ impl StaticOptimization {
                     iterations += self.solver.info().iterations;
                 }
                 self.iterations = info.pivots + iterations;
+                self.minmax_qp_iterations = iterations;
                 status
             } else {
                 self.iterations = info.pivots;
@@ -540,14 +547,14 @@ impl StaticOptimization {
         nm + m + usize::from(self.has_support()) + 2 * usize::from(self.has_pad())
     }
 
-    /// Criterion 4's simplex basis (with [`StaticOptimization::warm_start`], what a restored
+    /// Criterion 4's warm start (with [`StaticOptimization::warm_start`], what a restored
     /// state needs to repeat the following steps bit for bit).
-    pub fn minmax_basis(&self) -> &Basis {
-        self.minmax.basis()
+    pub fn minmax_warm(&self) -> &MinMaxWarm {
+        self.minmax.warm()
     }
 
-    pub fn set_minmax_basis(&mut self, basis: &Basis) {
-        self.minmax.set_basis(basis);
+    pub fn set_minmax_warm(&mut self, warm: &MinMaxWarm) {
+        self.minmax.set_warm(warm);
     }
 
     pub fn set_warm_start(&mut self, lambda: &[f64]) -> Result<(), &'static str> {

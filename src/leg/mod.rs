@@ -29,6 +29,7 @@ use crate::fatigue::{
     DriveBasis, Fatigue, FatigueError, FatigueModel, MuscleGroup, ThreeCompartmentParams,
 };
 use crate::model::{ContactTarget, ExternalLoad, FootContact, Model, Start, Workspace, PELVIS_DOF};
+use crate::solver::minmax::MinMaxWarm;
 use crate::solver::simplex::Basis;
 use crate::solver::Status as SolverStatus;
 pub use derivatives::{Derivatives, History};
@@ -334,8 +335,8 @@ pub struct Memory {
     /// The capacity LPs' warm-start bases: the running copy is the Leg's, this one is filled
     /// by [`Leg::save`] and put back by [`Leg::restore`].
     pub cap_bases: Vec<Basis>,
-    /// Criterion 4's simplex basis (its level's warm start), the same way.
-    pub so_basis: Basis,
+    /// Criterion 4's warm start (its level's basis and certificate), the same way.
+    pub so_minmax: MinMaxWarm,
     /// Fatigue state (`Fatigue::state`) now, and the drive the evaluation leaves for the
     /// step that follows it.
     pub fatigue_state: Vec<f64>,
@@ -574,7 +575,7 @@ impl Leg {
             so_lambda: vec![0.0; self.model.n_leg()],
             so_warm: false,
             cap_bases: self.cws.bases().to_vec(),
-            so_basis: self.so.minmax_basis().clone(),
+            so_minmax: self.so.minmax_warm().clone(),
             fatigue_state: self.fatigue.state().to_vec(),
             drive: vec![0.0; nm],
             contact_q: vec![0.0; self.model.n_leg()],
@@ -622,7 +623,7 @@ impl Leg {
     /// last evaluation failed half-way (its solve may have moved them).
     pub fn save(&self, memory: &mut Memory) {
         memory.cap_bases.clone_from_slice(self.cws.bases());
-        memory.so_basis.copy_from(self.so.minmax_basis());
+        memory.so_minmax.copy_from(self.so.minmax_warm());
         let lambda = self.so.warm_start();
         memory.so_warm = lambda.len() == memory.so_lambda.len();
         if memory.so_warm {
@@ -642,7 +643,7 @@ impl Leg {
         if !memory.so_warm || self.so.set_warm_start(&memory.so_lambda).is_err() {
             self.so.reset();
         }
-        self.so.set_minmax_basis(&memory.so_basis);
+        self.so.set_minmax_warm(&memory.so_minmax);
     }
 
     /// Whether `memory` fits this leg and the fatigue model takes its state.
@@ -661,7 +662,7 @@ impl Leg {
                 .iter()
                 .zip(self.cws.bases())
                 .all(|(b, like)| b.fits(like))
-            || !memory.so_basis.fits(self.so.minmax_basis())
+            || !memory.so_minmax.fits(self.so.minmax_warm())
             || memory.drive.len() != nm
             || memory.contact_q.len() != nl
             || memory.contact_qd.len() != nl

@@ -45,12 +45,35 @@ pub struct MinMaxInfo {
     pub pivots: u32,
 }
 
-/// Scratch of the min-max level, sized once; keeps its simplex basis as the next step's
-/// warm start.
+/// What one solve leaves to warm-start the next (part of a caller's saved state: it decides
+/// the pivots and the first level): the simplex basis, and the last certificate `z`, whose
+/// `ψ_z` on the next step's data already bounds that step's level from below.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MinMaxWarm {
+    pub basis: Basis,
+    pub z: [f64; MAX_ROWS],
+    pub z_valid: bool,
+}
+
+impl MinMaxWarm {
+    /// `*self = other.clone()` without allocating.
+    pub fn copy_from(&mut self, other: &MinMaxWarm) {
+        self.basis.copy_from(&other.basis);
+        self.z = other.z;
+        self.z_valid = other.z_valid;
+    }
+
+    /// Whether one read from elsewhere fits a solver like `like`'s and is finite.
+    pub fn fits(&self, like: &MinMaxWarm) -> bool {
+        self.basis.fits(&like.basis) && self.z.iter().all(|v| v.is_finite())
+    }
+}
+
+/// Scratch of the min-max level, sized once; keeps its warm start for the next step.
 #[derive(Clone, Debug)]
 pub struct MinMax {
     simplex: DualSimplex,
-    basis: Basis,
+    warm: MinMaxWarm,
     settings: SimplexSettings,
     n_max: usize,
     /// The elastic LP: structural columns then `+e_k`, `−e_k` per row.
@@ -69,7 +92,11 @@ impl MinMax {
         let nt = n_max + 2 * m;
         MinMax {
             simplex: DualSimplex::new(nt),
-            basis: Basis::new(nt),
+            warm: MinMaxWarm {
+                basis: Basis::new(nt),
+                z: [0.0; MAX_ROWS],
+                z_valid: false,
+            },
             settings: SimplexSettings::default(),
             n_max,
             a: vec![0.0; nt * m],
@@ -80,18 +107,19 @@ impl MinMax {
         }
     }
 
-    /// The warm-start basis (part of a caller's saved state: it decides the pivots).
-    pub fn basis(&self) -> &Basis {
-        &self.basis
+    /// The warm start (part of a caller's saved state).
+    pub fn warm(&self) -> &MinMaxWarm {
+        &self.warm
     }
 
-    pub fn set_basis(&mut self, basis: &Basis) {
-        self.basis.copy_from(basis);
+    pub fn set_warm(&mut self, warm: &MinMaxWarm) {
+        self.warm.copy_from(warm);
     }
 
     /// Forgets the warm start.
     pub fn reset(&mut self) {
-        self.basis.invalidate();
+        self.warm.basis.invalidate();
+        self.warm.z_valid = false;
     }
 
     /// `t*` of `prob` with the scales `s` (`∞`: no cap; 0: `x_i = 0`), and the box `B(t*)`
@@ -148,6 +176,15 @@ impl MinMax {
         self.c[..n].iter_mut().for_each(|v| *v = 0.0);
         self.c[n..nt].iter_mut().for_each(|v| *v = -1.0);
         self.lower[n..nt].iter_mut().for_each(|v| *v = 0.0);
+        // The last step's certificate bounds this step's level from below too (any z does:
+        // ψ_z(t) > 0 means no point of B(t) meets the rows); from there the levels usually
+        // need one LP or two.
+        if self.warm.z_valid && self.warm.z.len() >= m {
+            let z = self.warm.z;
+            if let Some(t1) = self.root(&z[..m], s, prob, t) {
+                t = t.max(t1);
+            }
+        }
         let mut same = 0;
         loop {
             if info.levels >= MAX_LEVELS {
@@ -178,19 +215,19 @@ impl MinMax {
                 lower: &self.lower[..nt],
                 upper: &self.upper[..nt],
             };
-            let mut r = self
-                .simplex
-                .solve_same_prefix(&lp, &mut self.basis, &self.settings, same);
+            let mut r =
+                self.simplex
+                    .solve_same_prefix(&lp, &mut self.warm.basis, &self.settings, same);
             same = nt;
             info.pivots += r.iterations;
             if matches!(r.status, Status::MaxIterations | Status::NumericalError) && r.warm_started
             {
                 // A warm basis can stall on this degenerate LP; the all-artificial start is
                 // the simplex's own fallback.
-                self.basis.invalidate();
+                self.warm.basis.invalidate();
                 r = self
                     .simplex
-                    .solve_same_prefix(&lp, &mut self.basis, &self.settings, same);
+                    .solve_same_prefix(&lp, &mut self.warm.basis, &self.settings, same);
                 info.pivots += r.iterations;
             }
             if !r.status.is_solved() {
@@ -210,6 +247,8 @@ impl MinMax {
                 for (zk, yk) in z.iter_mut().zip(self.simplex.duals(m)) {
                     *zk = -yk;
                 }
+                self.warm.z = z;
+                self.warm.z_valid = true;
                 self.root(&z[..m], s, prob, t)
             };
             let stalled = next.is_some_and(|v| v <= t * (1.0 + 1e-15));

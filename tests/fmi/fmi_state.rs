@@ -206,10 +206,15 @@ fn every_criterion_replays_from_a_state_in_another_instance() {
                 assert_eq!(fmi2SetFMUstate(b.c, t), OK);
                 assert_eq!(fmi2FreeFMUstate(b.c, &mut t), OK);
             }
+            let got = run(&b, 8, 38);
+            let first = got
+                .iter()
+                .zip(&expected)
+                .enumerate()
+                .find_map(|(k, (g, e))| g.iter().zip(e).position(|(x, y)| x != y).map(|i| (k, i)));
             assert_eq!(
-                run(&b, 8, 38),
-                expected,
-                "criterion {criterion}, tendon {tendon}"
+                first, None,
+                "criterion {criterion}, tendon {tendon}: first difference (step, output)"
             );
         }
     }

@@ -7,7 +7,8 @@ bundled clutch-pedal motion if ../shared is absent) it times, with time.perf_cou
   set     fmi2SetReal of the 48 inputs
   doStep  fmi2DoStep
   get     fmi2GetReal of every output (tau.*, muscle.*.length/speed/moment_arm.*)
-and prints the median (and 10 / 90 % quantiles) of each and of their sum, over all rows of all
+and the same set and get through fmpy's raw fmi2SetReal/fmi2GetReal with ctypes arrays made
+once (the cheapest way for an fmpy user to read every output), and prints the median (and 10 / 90 % quantiles) of each and of their sum, over all rows of all
 repeats. The FMU keeps derivatives = 0 (qd, qdd from the inputs).
 
 With the optional opensim package (requirements-opensim.txt) it times OpenSim 4.6 on the same
@@ -19,6 +20,7 @@ the same model as OpenSim's; the cost of the generic one is much the same.
 from __future__ import annotations
 
 import argparse
+import ctypes
 import os
 import platform
 import sys
@@ -47,11 +49,21 @@ def bench_fmu(path, table, repeat):
     time_ = table["time"]
     first = dict(zip(names, rows[0]))
     t_set, t_step, t_get, t_all = [], [], [], []
+    t_set_c, t_get_c = [], []
     with LegFMU(path, start_time=float(time_[0]), initial_inputs=first, derivatives=0) as leg:
         in_refs = leg.refs(names)
         out_refs = leg.refs(leg.outputs)
         n_out = len(out_refs)
         setReal, doStep, getReal = leg.fmu.setReal, leg.fmu.doStep, leg.fmu.getReal
+        # The cheapest way from Python: fmpy's raw fmi2GetReal/fmi2SetReal with ctypes
+        # arrays made once, and numpy views of them (no list built per call).
+        raw_get, raw_set, comp = leg.fmu.fmi2GetReal, leg.fmu.fmi2SetReal, leg.fmu.component
+        out_vr = (ctypes.c_uint * n_out)(*out_refs)
+        out_val = (ctypes.c_double * n_out)()
+        out_np = np.ctypeslib.as_array(out_val)
+        in_vr = (ctypes.c_uint * len(in_refs))(*in_refs)
+        in_val = (ctypes.c_double * len(in_refs))()
+        in_np = np.ctypeslib.as_array(in_val)
         pc = time.perf_counter_ns
         t = float(time_[0])
         dt = float(time_[1] - time_[0])
@@ -65,9 +77,17 @@ def bench_fmu(path, table, repeat):
                 c = pc()
                 getReal(out_refs)
                 d = pc()
+                raw_get(comp, out_vr, n_out, out_val)
+                e = pc()
+                in_np[:] = row
+                raw_set(comp, in_vr, len(in_refs), in_val)
+                f = pc()
                 t += dt
                 t_set.append(b - a); t_step.append(c - b); t_get.append(d - c); t_all.append(d - a)
-    return dict(set=t_set, step=t_step, get=t_get, all=t_all, n_in=len(in_refs), n_out=n_out)
+                t_get_c.append(e - d); t_set_c.append(f - e)
+        assert np.all(np.isfinite(out_np))
+    return dict(set=t_set, step=t_step, get=t_get, all=t_all, n_in=len(in_refs), n_out=n_out,
+                set_c=t_set_c, get_c=t_get_c)
 
 
 def bench_opensim(table, repeat):
@@ -132,6 +152,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  doStep  {quantiles(r['step'])}")
     print(f"  get     {quantiles(r['get'])}")
     print(f"  total   {quantiles(r['all'])}   <- one fmi2DoStep with its get/set calls")
+    print("the same calls through fmpy's raw fmi2SetReal/fmi2GetReal with ctypes arrays made once:")
+    print(f"  set     {quantiles(r['set_c'])}")
+    print(f"  get     {quantiles(r['get_c'])}")
     if a.no_opensim:
         return 0
     try:

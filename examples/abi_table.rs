@@ -5,7 +5,7 @@
 //! fmi2SetReal of the 48 inputs, fmi2DoStep, fmi2GetReal of every Real output.
 //!
 //!     cargo run --release --example abi_table -- [--fmu target/fmu/myofmu.fmu] [--passes 5]
-//!         [--cells 5,0,0;4,1,1] [--opensim-ms 110]
+//!         [--cells 5,0,0;4,1,1] [--opensim-ms 110] [--keep]
 //!
 //! Prints median, p90 and p99 of each call per cell (µs) and, given OpenSim's
 //! StaticOptimization time per frame (`scripts/speed_table.py` measures it in the same run and
@@ -16,6 +16,8 @@ use std::time::Instant;
 
 use fmi_sys::fmi2::*;
 
+// Only the trial table: the interface comes from the FMU's own modelDescription.
+#[allow(dead_code)]
 #[path = "support/trial.rs"]
 mod trial;
 
@@ -24,22 +26,98 @@ fn pct(v: &mut [f64], p: f64) -> f64 {
     v[((v.len() - 1) as f64 * p).round() as usize] * 1e6
 }
 
-/// The library inside the FMU, written where it can be loaded from.
-fn unpack(fmu: &str) -> std::path::PathBuf {
+/// What an importer takes from the FMU: the library, written where it can be loaded from,
+/// and from the modelDescription the GUID and each variable (name, reference, causality,
+/// type).
+struct Unpacked {
+    so: std::path::PathBuf,
+    guid: String,
+    vars: Vec<Var>,
+}
+
+/// A ScalarVariable: name, value reference, causality, type element (`Real`, `Integer`, ...).
+struct Var {
+    name: String,
+    vr: u32,
+    causality: String,
+    ty: String,
+}
+
+/// The trial's rows, and each input's value reference and the column that feeds it.
+struct Feed {
+    rows: Vec<Vec<f64>>,
+    vr: Vec<u32>,
+    col: Vec<usize>,
+}
+
+fn unpack(fmu: &str) -> Unpacked {
     let file = std::fs::File::open(fmu).unwrap_or_else(|e| {
         panic!("{fmu}: {e} (build it first: cargo build --release)");
     });
     let mut zip = zip::ZipArchive::new(file).expect("an FMU is a zip archive");
-    let mut so = zip
-        .by_name("binaries/linux64/myofmu.so")
-        .expect("binaries/linux64/myofmu.so in the FMU");
-    let mut bytes = Vec::new();
-    so.read_to_end(&mut bytes).unwrap();
+    let mut read = |name: &str| {
+        let mut bytes = Vec::new();
+        zip.by_name(name)
+            .unwrap_or_else(|e| panic!("{name} in {fmu}: {e}"))
+            .read_to_end(&mut bytes)
+            .unwrap();
+        bytes
+    };
+    let lib = read("binaries/linux64/myofmu.so");
+    let xml = String::from_utf8(read("modelDescription.xml")).expect("UTF-8");
+    let doc = roxmltree::Document::parse(&xml).expect("a modelDescription");
+    let root = doc.root_element();
+    let guid = root.attribute("guid").expect("a guid").to_string();
+    let vars = root
+        .descendants()
+        .filter(|n| n.has_tag_name("ScalarVariable"))
+        .map(|n| {
+            let ty = n
+                .children()
+                .find(|c| c.is_element())
+                .map_or("", |c| c.tag_name().name());
+            Var {
+                name: n.attribute("name").unwrap().to_string(),
+                vr: n.attribute("valueReference").unwrap().parse().unwrap(),
+                causality: n.attribute("causality").unwrap_or("local").to_string(),
+                ty: ty.to_string(),
+            }
+        })
+        .collect();
     let dir = std::env::temp_dir().join(format!("myofmu-abi-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("myofmu.so");
-    std::fs::write(&path, bytes).unwrap();
-    path
+    let so = dir.join("myofmu.so");
+    std::fs::write(&so, lib).unwrap();
+    Unpacked { so, guid, vars }
+}
+
+/// The trial's rows and, per input the FMU declares, the column that feeds it (`q.<c>`:
+/// `<c>`, `qd.<c>`: `<c>_u`, `qdd.<c>`: `<c>_udot`, `foot.force.x`: `foot_force_x`, ...).
+fn trial(vars: &[Var]) -> Option<Feed> {
+    let (head, rows) = trial::table()?;
+    let (mut vr, mut col) = (Vec::new(), Vec::new());
+    for v in vars {
+        let name = &v.name;
+        if v.causality != "input" || v.ty != "Real" {
+            continue;
+        }
+        let column = if let Some(c) = name.strip_prefix("qdd.") {
+            format!("{c}_udot")
+        } else if let Some(c) = name.strip_prefix("qd.") {
+            format!("{c}_u")
+        } else if let Some(c) = name.strip_prefix("q.") {
+            c.to_string()
+        } else if name.starts_with("foot.") {
+            name.replace('.', "_")
+        } else {
+            continue;
+        };
+        if let Some(k) = head.iter().position(|h| *h == column) {
+            vr.push(v.vr);
+            col.push(k);
+        }
+    }
+    Some(Feed { rows, vr, col })
 }
 
 struct Cell {
@@ -74,20 +152,23 @@ fn main() {
             .flatten()
             .collect(),
     };
-    let Some(trial::Trial {
+    let Unpacked { so, guid, vars } = unpack(&fmu);
+    let Some(Feed {
         rows,
-        in_vr,
-        in_col,
-        out_vr,
-        vars,
-    }) = trial::load()
+        vr: in_vr,
+        col: in_col,
+    }) = trial(&vars)
     else {
         return;
     };
-    let so = unpack(&fmu);
+    let out_vr: Vec<u32> = vars
+        .iter()
+        .filter(|v| v.causality == "output" && v.ty == "Real")
+        .map(|v| v.vr)
+        .collect();
     let lib = unsafe { Fmi2Binding::new(&so) }.unwrap_or_else(|e| panic!("{}: {e}", so.display()));
     let int_vr = |name: &str| vars.iter().find(|v| v.name == name).unwrap().vr;
-    let guid = CString::new(myofmu::fmu::GUID).unwrap();
+    let guid = CString::new(guid).unwrap();
     let name = CString::new("abi_table").unwrap();
     let cb = fmi2CallbackFunctions {
         logger: None,
@@ -156,13 +237,19 @@ fn main() {
         }
         results.push(cell);
     }
-    let _ = std::fs::remove_dir_all(so.parent().unwrap());
+    // A profiler resolves the library's symbols after the run: --keep leaves it in place.
+    if !args.iter().any(|a| a == "--keep") {
+        let _ = std::fs::remove_dir_all(so.parent().unwrap());
+    }
     println!(
-        "{} via dlopen: {} rows x {passes} passes a cell, {} inputs set, {} Real outputs read a step",
+        "{} via dlopen: {} rows x {passes} passes a cell, {} inputs set, {} Real outputs read a step ({} muscles)",
         fmu,
         rows.len(),
         in_vr.len(),
-        out_vr.len()
+        out_vr.len(),
+        vars.iter()
+            .filter(|v| v.name.starts_with("muscle.") && v.name.ends_with(".activation"))
+            .count()
     );
     println!(
         "| criterion | tendon | capacity_mode | fmi2DoStep median | p90 | p99 | fmi2SetReal + fmi2GetReal median | step with set and get | OpenSim SO frame / that |"

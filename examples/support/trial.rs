@@ -1,5 +1,5 @@
 //! The subject01 walking trial as FMU inputs, for the examples that drive the FMU through its
-//! C entry points (`step_cost`, `soak`): each motion and foot-load input's value reference
+//! C entry points (`abi_table`, `soak`): each motion and foot-load input's value reference
 //! and the trial column that feeds it, and the Real outputs.
 use myofmu::fmu::interface::{variables, Causality, Role, Spec, Type, Variable};
 
@@ -12,8 +12,9 @@ pub struct Trial {
     pub vars: Vec<Variable>,
 }
 
-/// `None` (after saying so) when ../shared is not beside the repository.
-pub fn load() -> Option<Trial> {
+/// The trial's header and rows; `None` (after saying so) when ../shared is not beside the
+/// repository.
+pub fn table() -> Option<(Vec<String>, Vec<Vec<f64>>)> {
     let csv = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../shared/reference/opensim/trial/subject01_walk1_inputs.csv"
@@ -23,11 +24,17 @@ pub fn load() -> Option<Trial> {
         return None;
     };
     let mut lines = text.lines();
-    let head: Vec<&str> = lines.next()?.split(',').collect();
-    let rows: Vec<Vec<f64>> = lines
+    let head = lines.next()?.split(',').map(String::from).collect();
+    let rows = lines
         .filter(|l| !l.is_empty())
         .map(|l| l.split(',').map(|x| x.parse().expect("a number")).collect())
         .collect();
+    Some((head, rows))
+}
+
+/// The trial against the built-in model's interface; `None` when ../shared is absent.
+pub fn load() -> Option<Trial> {
+    let (head, rows) = table()?;
     let spec = Spec::from_model_json(myofmu::fmu::EMBEDDED_MODEL).expect("the built-in model");
     let vars = variables(&spec);
     let mut inputs: Vec<(u32, usize)> = Vec::new();

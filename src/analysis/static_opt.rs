@@ -56,7 +56,9 @@ use crate::solver::{DualSolver, PowerCost, Problem, QuadraticCost, Settings, Sta
 
 /// Criterion 4's caps are taken at `t* (1 + MINMAX_SLACK)`: at `t*` itself the box is only
 /// just feasible (a face of zero width), which the dual kernel's multipliers would have to
-/// reach at infinity. The slack moves a capped force by `MINMAX_SLACK` of its cap.
+/// reach at infinity. The slack lets a capped force exceed the level by `MINMAX_SLACK` of its
+/// cap; at 1e-9 the kernel still ran out of iterations on compliant-tendon rows of the trial,
+/// at 1e-6 it solves every row in about two iterations.
 pub const MINMAX_SLACK: f64 = 1e-6;
 
 /// Recruitment criterion (the FMU's `criterion` parameter).

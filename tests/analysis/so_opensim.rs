@@ -41,6 +41,19 @@ impl Trial {
     }
 }
 
+/// `‖A x − b‖∞` of a problem's rows.
+fn residual(prob: &myofmu::solver::Problem, x: &[f64]) -> f64 {
+    (0..prob.m)
+        .map(|c| {
+            ((0..prob.n)
+                .map(|i| prob.a[i * prob.m + c] * x[i])
+                .sum::<f64>()
+                - prob.b[c])
+                .abs()
+        })
+        .fold(0.0, f64::max)
+}
+
 #[test]
 fn criterion5_matches_opensim_static_optimization_and_joint_reaction() {
     let (Some(tr), Some(fs), Some(acts), Some(jr)) = (
@@ -231,17 +244,7 @@ fn kernel_solutions_match_clarabel_on_the_trial() {
                     .map(|(x, w)| w * x.abs().powf(p))
                     .sum::<f64>()
             };
-            let res = |x: &[f64]| {
-                (0..prob.m)
-                    .map(|c| {
-                        ((0..prob.n)
-                            .map(|i| prob.a[i * prob.m + c] * x[i])
-                            .sum::<f64>()
-                            - prob.b[c])
-                            .abs()
-                    })
-                    .fold(0.0, f64::max)
-            };
+            let res = |x: &[f64]| residual(&prob, x);
             let (ok, rk) = (obj(so.last_x()), obj(&r.x));
             assert!(res(so.last_x()) < 1e-9, "kernel residual");
             assert!(
@@ -271,8 +274,8 @@ fn kernel_solutions_match_clarabel_on_the_trial() {
 
 /// Criterion 4 (min-max) by the project's kernel (level by warm simplex LPs, then the
 /// least-squares forces within its caps) against Clarabel, stage by stage: the level against
-/// the whole LP, the forces against the least-squares point within the caps of Clarabel's
-/// level. Rigid and compliant tendon, every 10th row of the trial at 1 kHz (the kernel
+/// the whole LP, the forces against Clarabel's least-squares point within the same caps.
+/// Rigid and compliant tendon, every 10th row of the trial at 1 kHz (the kernel
 /// warm-started from the row before it).
 #[test]
 fn min_max_kernel_matches_clarabel_on_the_trial() {
@@ -375,17 +378,7 @@ fn min_max_kernel_matches_clarabel_on_the_trial() {
                     .map(|j| (lo[j] - x[j]).max(x[j] - hi[j]).max(0.0))
                     .fold(0.0, f64::max)
             };
-            let res = |x: &[f64]| {
-                (0..prob.m)
-                    .map(|c| {
-                        ((0..prob.n)
-                            .map(|i| prob.a[i * prob.m + c] * x[i])
-                            .sum::<f64>()
-                            - prob.b[c])
-                            .abs()
-                    })
-                    .fold(0.0, f64::max)
-            };
+            let res = |x: &[f64]| residual(&prob, x);
             let x = so.last_x();
             assert!(
                 outside(x) == 0.0 && res(x) < 1e-9,

@@ -1150,9 +1150,10 @@ fn static_optimization_variables(t: &mut Table, spec: &Spec) {
 }
 
 pub const CRITERION_DESCRIPTION: &str = "Muscle recruitment criterion of the static optimisation: \
-1 sum F^2; 2 sum (F/F0)^2; 3 sum (F/A)^2 with A = F0/specific_tension; 4 min max F/F0 (LP, plus a tiny \
-quadratic term for uniqueness); 5 sum a^p (p = activation_exponent; with tendon 0 and p = 2 this is \
-OpenSim's StaticOptimization); 6 physiological: criterion 5 within the activations first-order \
+1 sum F^2; 2 sum (F/F0)^2; 3 sum (F/A)^2 with A = F0/specific_tension; 4 min max F/F0 (the \
+smallest level, then the least sum of squares among the forces within it, for uniqueness); \
+5 sum a^p (p = activation_exponent; with tendon 0 and p = 2 this is OpenSim's \
+StaticOptimization); 6 physiological: criterion 5 within the activations first-order \
 activation dynamics can reach from the previous step's within the step";
 
 pub const TENDON_DESCRIPTION: &str = "Tendon model: 0 rigid (force = activation x active fiber force at \

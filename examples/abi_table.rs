@@ -181,6 +181,7 @@ fn main() {
     let mut out = vec![0.0; out_vr.len()];
     let t0 = rows[0][0];
     let mut results = Vec::new();
+    let mut instantiate = Vec::new();
     for config in cells {
         let mut cell = Cell {
             config,
@@ -190,6 +191,7 @@ fn main() {
         };
         for _ in 0..passes {
             unsafe {
+                let t = Instant::now();
                 let c = lib.fmi2Instantiate(
                     name.as_ptr(),
                     fmi2Type_fmi2CoSimulation,
@@ -199,6 +201,7 @@ fn main() {
                     0,
                     0,
                 );
+                instantiate.push(t.elapsed().as_secs_f64());
                 assert!(!c.is_null(), "fmi2Instantiate of {}", so.display());
                 for (n, x) in ["criterion", "tendon", "capacity_mode"].iter().zip(config) {
                     let r = int_vr(n);
@@ -250,6 +253,11 @@ fn main() {
         vars.iter()
             .filter(|v| v.name.starts_with("muscle.") && v.name.ends_with(".activation"))
             .count()
+    );
+    println!(
+        "fmi2Instantiate (no resource location: the built-in model) median {:.2} ms over {} instances",
+        pct(&mut instantiate, 0.5) / 1e3,
+        instantiate.len()
     );
     println!(
         "| criterion | tendon | capacity_mode | fmi2DoStep median | p90 | p99 | fmi2SetReal + fmi2GetReal median | step with set and get | OpenSim SO frame / that |"

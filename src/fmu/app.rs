@@ -247,7 +247,14 @@ impl LegApp {
     /// Builds the slave from model data (JSON text), which must be the data this FMU was
     /// built from (same GUID).
     pub fn from_model_json(text: &str, origin: &str) -> Result<LegApp, String> {
-        let guid = interface::guid(text)?;
+        // The data built into the library has this FMU's GUID by construction; any other
+        // text (the resources' copy, normally byte for byte the same) is checked by hashing
+        // the interface it gives, which costs milliseconds.
+        let guid = if text == super::EMBEDDED_MODEL {
+            super::GUID.to_string()
+        } else {
+            interface::guid(text)?
+        };
         if guid != super::GUID {
             return Err(format!(
                 "{origin}: model data with GUID {guid}, but this FMU was built for {} (resources edited after packaging?)",

@@ -179,7 +179,7 @@ impl MinMax {
         // The last step's certificate bounds this step's level from below too (any z does:
         // ψ_z(t) > 0 means no point of B(t) meets the rows); from there the levels usually
         // need one LP or two.
-        if self.warm.z_valid && self.warm.z.len() >= m {
+        if self.warm.z_valid {
             let z = self.warm.z;
             if let Some(t1) = self.root(&z[..m], s, prob, t) {
                 t = t.max(t1);

@@ -380,7 +380,8 @@ fn contact_seat_and_chosen_foot_force_together() {
 
 /// A long run through every new mode at once, as a pedal model drives it: foot contact, the
 /// seat, the foot force chosen (both ways: by the criterion and by minimal joint torques), the
-/// polygon, and the three-compartment fatigue (a state that moves every step). 2400 steps of
+/// polygon, and the three-compartment fatigue (a state that moves every step), under criterion
+/// 5 and, with the foot force chosen, criterion 4. 2400 steps of
 /// five sizes, held still and moving in turns; every 400 steps a span of 60 is run, rolled
 /// back with the FMU state and run again, bit for bit; the foot presses the demand and stays
 /// on its target, every output is finite, nothing is allocated.
@@ -401,13 +402,19 @@ fn soak_every_pedal_mode_with_fatigue_and_rollbacks() {
         "pad.normal_force",
     ]
     .map(vr);
-    for foot_load in [1, 2] {
+    // Criterion 4 once more: its level's warm start (basis and certificate) is state too.
+    for (foot_load, criterion) in [(1, 5), (2, 5), (1, 4)] {
         let mut tg = Target::new();
-        let f = contact_fmu(&format!("soak_{foot_load}"));
+        let f = contact_fmu(&format!("soak_{foot_load}_{criterion}"));
         assert_eq!(
             f.set_integer(
-                &[vr("foot_load"), vr("capacity_polygon"), vr("fatigue_model")],
-                &[foot_load, 1, 2]
+                &[
+                    vr("foot_load"),
+                    vr("capacity_polygon"),
+                    vr("fatigue_model"),
+                    vr("criterion")
+                ],
+                &[foot_load, 1, 2, criterion]
             ),
             OK
         );
@@ -466,7 +473,11 @@ fn soak_every_pedal_mode_with_fatigue_and_rollbacks() {
                 unsafe { assert_eq!(fmi2SetFMUstate(f.c, save), OK) };
                 for (i, j) in (k..k + 60).enumerate() {
                     step(j, &mut values);
-                    assert_eq!(bits(&values), first[i], "foot_load {foot_load} step {j}");
+                    assert_eq!(
+                        bits(&values),
+                        first[i],
+                        "foot_load {foot_load} criterion {criterion} step {j}"
+                    );
                 }
                 unsafe { assert_eq!(fmi2FreeFMUstate(f.c, &mut save), OK) };
                 k += 60;

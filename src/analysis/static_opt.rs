@@ -60,6 +60,8 @@ use crate::solver::{DualSolver, PowerCost, Problem, QuadraticCost, Settings, Sta
 /// cap; at 1e-9 the kernel still ran out of iterations on compliant-tendon rows of the trial,
 /// at 1e-6 it solves every row in about two iterations.
 pub const MINMAX_SLACK: f64 = 1e-6;
+/// The slack of the last retry, when the kernel does not converge at [`MINMAX_SLACK`].
+pub const MINMAX_RETRY_SLACK: f64 = 1e-4;
 
 /// Recruitment criterion (the FMU's `criterion` parameter).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -411,28 +413,37 @@ impl StaticOptimization {
             self.minmax_info = info;
             self.minmax_qp_iterations = 0;
             if info.status.is_solved() {
-                let t = info.level * (1.0 + MINMAX_SLACK);
-                for j in 0..n {
-                    (self.minmax_lower[j], self.minmax_upper[j]) =
-                        cap(self.lower[j], self.upper[j], self.scale[j], t);
-                }
-                let capped = Problem::new(
-                    m,
-                    n,
-                    &self.a[..m * n],
-                    &self.b,
-                    &self.minmax_lower[..n],
-                    &self.minmax_upper[..n],
-                );
                 let cost = QuadraticCost::new(&self.unit[..n]);
-                let mut status = self.solver.solve(&capped, &cost);
-                let mut iterations = self.solver.info().iterations;
-                if !status.is_solved() {
-                    // Multipliers from far away (another criterion's, or a level whose caps
-                    // bind other muscles) can stall in this thin box; from zero they do not.
-                    self.solver.reset();
+                let (mut status, mut iterations) = (Status::Unsolved, 0);
+                // Warm at the slack, then cold (multipliers from far away, another criterion's
+                // or a level whose caps bind other muscles, can stall in this thin box), then
+                // cold in a box 100 times wider, where the kernel converges at once (a pedal
+                // soak had a step that only that solved).
+                for (k, slack) in [MINMAX_SLACK, MINMAX_SLACK, MINMAX_RETRY_SLACK]
+                    .into_iter()
+                    .enumerate()
+                {
+                    if k > 0 {
+                        self.solver.reset();
+                    }
+                    let t = info.level * (1.0 + slack);
+                    for j in 0..n {
+                        (self.minmax_lower[j], self.minmax_upper[j]) =
+                            cap(self.lower[j], self.upper[j], self.scale[j], t);
+                    }
+                    let capped = Problem::new(
+                        m,
+                        n,
+                        &self.a[..m * n],
+                        &self.b,
+                        &self.minmax_lower[..n],
+                        &self.minmax_upper[..n],
+                    );
                     status = self.solver.solve(&capped, &cost);
                     iterations += self.solver.info().iterations;
+                    if status.is_solved() {
+                        break;
+                    }
                 }
                 self.iterations = info.pivots + iterations;
                 self.minmax_qp_iterations = iterations;

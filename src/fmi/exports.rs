@@ -15,7 +15,7 @@ use fmi_sys::fmi2::{
     fmi2StatusKind_fmi2Terminated, fmi2String, fmi2Type, fmi2ValueReference,
 };
 
-use super::fmustate::Snapshot;
+use super::fmustate::{Envelope, Snapshot};
 use super::instance::{self, c_str, call, Instance};
 use super::{Func, MachineState, Slave, Status};
 
@@ -340,21 +340,17 @@ pub unsafe extern "C" fn fmi2SetString(
                 return Status::Refused;
             };
             let phase = inst.phase();
-            let mut status = Status::Ok;
-            for (r, &v) in vr.iter().zip(value) {
+            // Every element is looked at before the slave sets any.
+            let mut strings = Vec::with_capacity(value.len());
+            for (i, &v) in value.iter().enumerate() {
                 if v.is_null() {
-                    inst.log.error("fmi2SetString: a value is NULL");
+                    inst.log
+                        .error(format_args!("fmi2SetString: value[{i}] is NULL"));
                     return Status::Refused;
                 }
-                let s = inst
-                    .slave
-                    .set_string(*r, CStr::from_ptr(v), phase, &inst.log);
-                if s >= Status::Error {
-                    return s;
-                }
-                status = status.max(s);
+                strings.push(CStr::from_ptr(v));
             }
-            status
+            inst.slave.set_string(vr, &strings, phase, &inst.log)
         })
     }
 }
@@ -492,21 +488,41 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 ) -> fmi2Status {
     unsafe {
         call::<S>(c, Func::DeSerializeFMUstate, |inst| {
-            let (Some(bytes), Some(out)) = (
-                slice(
-                    serializedState as *const u8,
-                    size,
-                    "serializedState[]",
-                    inst,
-                ),
-                FMUstate.as_mut(),
-            ) else {
-                inst.log.error("fmi2DeSerializeFMUstate: NULL argument");
-                return Status::Refused;
-            };
             let fail = |e: String| {
                 inst.log.error(format_args!("fmi2DeSerializeFMUstate: {e}"));
                 Status::Refused
+            };
+            if serializedState.is_null() || FMUstate.is_null() {
+                return fail("serializedState or FMUstate is NULL".into());
+            }
+            // Only as many bytes as the envelope's header vouches for are looked at: `size`
+            // may claim more than the importer's buffer holds.
+            let p = serializedState as *const u8;
+            let mut n = 0;
+            let whole = loop {
+                match Snapshot::<S>::envelope_len(std::slice::from_raw_parts(p, n)) {
+                    Err(e) => return fail(e),
+                    Ok(Envelope::Len(len)) => break len,
+                    Ok(Envelope::Need(k)) if k <= size => n = k,
+                    Ok(Envelope::Need(_)) => {
+                        return fail(format!("serialized FMU state is truncated ({size} bytes)"))
+                    }
+                }
+            };
+            if whole != size {
+                let what = if size < whole {
+                    "truncated"
+                } else {
+                    "too long"
+                };
+                return fail(format!(
+                    "serialized FMU state is {what}: size is {size} bytes, its header says {whole}"
+                ));
+            }
+            let (Some(bytes), Some(out)) =
+                (slice(p, size, "serializedState[]", inst), FMUstate.as_mut())
+            else {
+                return Status::Refused;
             };
             if out.is_null() {
                 let mut state = inst.slave.new_state();

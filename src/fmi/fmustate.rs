@@ -13,6 +13,15 @@ const MAGIC: u64 = 0x6d79_6f66_6d75_5332; // "myofmuS2": marks a live snapshot i
 const FILE_MAGIC: &[u8; 8] = b"FMI2SNAP";
 const LAYOUT_VERSION: u32 = 2;
 
+/// What [`Snapshot::envelope_len`] can tell from a prefix of a serialized snapshot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Envelope {
+    /// A prefix of this many bytes is needed to tell the length.
+    Need(usize),
+    /// The serialized snapshot is this many bytes long.
+    Len(usize),
+}
+
 pub struct Snapshot<S: Slave> {
     magic: u64,
     pub machine: MachineState,
@@ -68,6 +77,44 @@ impl<S: Slave> Snapshot<S> {
         let crc = crc32fast::hash(&out);
         out.extend_from_slice(&crc.to_le_bytes());
         out
+    }
+
+    /// The length of the serialized snapshot that begins with `prefix`, read from its header
+    /// alone: [`Envelope::Need`] a longer prefix (of that many bytes) to tell, or
+    /// [`Envelope::Len`] the whole length. The importer's `size` is only its word: the bytes
+    /// past the header are read after the header's own lengths agree with it, so a size that
+    /// claims more than the state holds reads nothing beyond the state.
+    pub fn envelope_len(prefix: &[u8]) -> Result<Envelope, String> {
+        const FIXED: usize = 8 + 4 + 4 + 4; // magic, layout, machine, GUID length
+        if prefix.len() < FIXED {
+            return Ok(Envelope::Need(FIXED));
+        }
+        if &prefix[..8] != FILE_MAGIC {
+            return Err("not a serialized FMU state of this FMU (bad magic)".into());
+        }
+        let version = u32::from_le_bytes(prefix[8..12].try_into().expect("4 bytes"));
+        if version != LAYOUT_VERSION {
+            return Err(format!(
+                "serialized FMU state layout {version}, this FMU reads {LAYOUT_VERSION}"
+            ));
+        }
+        let guid_len = u32::from_le_bytes(prefix[16..20].try_into().expect("4 bytes")) as usize;
+        if guid_len != S::guid().len() {
+            return Err(format!(
+                "serialized FMU state is from another FMU (a GUID of {guid_len} bytes, this one {})",
+                S::guid()
+            ));
+        }
+        let head = FIXED + guid_len + 8;
+        if prefix.len() < head {
+            return Ok(Envelope::Need(head));
+        }
+        let payload = u64::from_le_bytes(prefix[head - 8..head].try_into().expect("8 bytes"));
+        usize::try_from(payload)
+            .ok()
+            .and_then(|p| p.checked_add(head + 4))
+            .map(Envelope::Len)
+            .ok_or_else(|| format!("serialized FMU state declares a payload of {payload} bytes"))
     }
 
     /// Reads a serialized snapshot into `into`, which is left unchanged on error.

@@ -92,8 +92,9 @@ pub trait Slave: Sized {
         unknown_vr("fmi2GetString", &[vr], 1, log);
         Err(Status::Refused)
     }
-    fn set_string(&mut self, vr: u32, _value: &CStr, _phase: Phase, log: &Logger) -> Status {
-        unknown_vr("fmi2SetString", &[vr], 1, log)
+    /// All the strings of one fmi2SetString call: a refused call sets none of them.
+    fn set_string(&mut self, vr: &[u32], value: &[&CStr], _phase: Phase, log: &Logger) -> Status {
+        unknown_vr("fmi2SetString", vr, value.len(), log)
     }
 
     /// A snapshot of the current state (allocates; not on the stepping path).

@@ -2,6 +2,7 @@
 //! `myofmu-interface` crate that build.rs also uses) and the slave that steps the model ([`app`]).
 
 pub mod app;
+pub mod model_file;
 pub use myofmu_interface as interface;
 
 pub use app::LegApp;

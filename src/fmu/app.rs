@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::interface::{self, Causality, Role, Spec, Type, Variable};
 use crate::fmi::{Logger, Phase, Slave, Status};
-use crate::leg::{Inputs, Leg, Memory, Outputs, Params};
+use crate::leg::{Inputs, Leg, Memory, Outputs, Params, Report};
 use crate::model::Model;
 
 /// Everything that decides future outputs: what fmi2GetFMUstate saves.
@@ -29,19 +29,28 @@ pub struct State {
     /// Time of the last evaluation (-inf before the first): fmi2DoStep re-evaluates when the
     /// time moved, since fatigue and criterion 6 change with time under constant inputs.
     pub eval_time: f64,
+    /// The last evaluation merited a warning (logged when it ran): fmi2DoStep reports it
+    /// for the step that commits it, also when an output read ran it first.
+    pub eval_warned: bool,
     /// The `warning_status` parameter: report fmi2OK where the result merits fmi2Warning
     /// (the message is logged all the same).
     pub warnings_as_ok: bool,
     /// `model_hash` of the model data the memory belongs to: a state of another model (a
     /// scaled variant has the same sizes) is refused.
     pub model_hash: String,
+    /// The `model` parameter as set, and what the running leg was built from ("" the FMU's
+    /// own model): a restored state runs the model it was taken with.
+    pub model_file: String,
+    pub loaded_from: String,
+    /// fmi2SetupExperiment's stopTime, if defined: no step may go past it (FMI 2.0, 2.1.6).
+    pub stop_time: Option<f64>,
 }
 
 /// The payload: magic, version, the serde encoding of [`State`] (bincode: fixed-width
 /// little-endian, f64 as IEEE bit patterns, so a round trip is bit for bit). The glue's
 /// envelope (`fmi::fmustate`) adds a CRC-32 over all of it; what decodes is validated here.
 const STATE_MAGIC: &[u8; 8] = b"MYOFMUST";
-const STATE_VERSION: u32 = 9;
+const STATE_VERSION: u32 = 10;
 
 /// The Real inputs and parameters, role by role, as places in a [`State`]: one list for both
 /// directions of the value dispatch.
@@ -107,8 +116,12 @@ impl State {
             memory: leg.memory(),
             dirty: true,
             eval_time: f64::NEG_INFINITY,
+            eval_warned: false,
             warnings_as_ok: false,
             model_hash: String::new(),
+            model_file: String::new(),
+            loaded_from: String::new(),
+            stop_time: None,
         };
         for v in vars {
             let Some(x) = v.start else { continue };
@@ -245,18 +258,22 @@ pub struct LegApp {
     start: State,
     /// Per variable: already warned about a value outside its range.
     warned: Vec<bool>,
-    /// fmi2SetupExperiment's stopTime, if defined: no step may go past it (FMI 2.0, 2.1.6).
-    stop_time: Option<f64>,
     /// The importer's resource folder (relative `model` paths start there).
     resources: Option<PathBuf>,
-    /// The `model` parameter as set, and the value the running leg was built from.
+    /// `st.model_file` as a C string for fmi2GetString.
     model_file: CString,
-    loaded_from: CString,
     /// Built for its own model data ([`LegApp::for_model_json`]): the `model` parameter,
     /// which swaps in variants of an FMU's built-in model, does not apply.
     own_model: bool,
     /// `model_hash` as a C string for fmi2GetString.
     model_hash: CString,
+    /// The leg is configured for the parameters in `st` ([`Leg::configure`]): false after a
+    /// parameter was set, so that the next evaluation, whenever it comes (an output read in
+    /// initialization mode, fmi2ExitInitializationMode), runs with them.
+    configured: bool,
+    /// The time and report of the last warning logged: an evaluation of the same instant
+    /// with the same report (an output read, then the step) says it once.
+    logged: Option<(f64, Report)>,
 }
 
 impl LegApp {
@@ -309,7 +326,6 @@ impl LegApp {
         };
         Ok(LegApp {
             warned: vec![false; vars.len()],
-            stop_time: None,
             model_hash: CString::new(st.model_hash.as_str()).expect("hex digits"),
             start: st.clone(),
             st,
@@ -317,8 +333,9 @@ impl LegApp {
             leg,
             resources: None,
             model_file: CString::default(),
-            loaded_from: CString::default(),
             own_model: false,
+            configured: false,
+            logged: None,
         })
     }
 
@@ -328,38 +345,59 @@ impl LegApp {
             return LegApp::from_model_json(super::EMBEDDED_MODEL, "embedded model data");
         };
         let file = dir.join(super::MODEL_FILE);
-        match std::fs::read_to_string(&file) {
-            Ok(text) => LegApp::from_model_json(&text, &file.display().to_string()),
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                // The embedded copy is the same data (same GUID), so carry on with it.
-                log.warning(format_args!(
-                    "fmi2Instantiate: {} not found; using the model data built into the binary",
-                    file.display()
-                ));
-                LegApp::from_model_json(super::EMBEDDED_MODEL, "embedded model data")
-            }
-            Err(e) => Err(format!("{}: {e}", file.display())),
+        if !file.exists() {
+            // The embedded copy is the same data (same GUID), so carry on with it.
+            log.warning(format_args!(
+                "fmi2Instantiate: {} not found; using the model data built into the binary",
+                file.display()
+            ));
+            return LegApp::from_model_json(super::EMBEDDED_MODEL, "embedded model data");
         }
+        let text = super::model_file::read(&file, "resources")?;
+        LegApp::from_model_json(&text, &file.display().to_string())
     }
 
     /// Runs the model data `model` names (the built-in model when empty) if the leg is not
     /// already built from it. Allocates: for fmi2ExitInitializationMode and fmi2Reset only.
     /// The inputs and parameters set stay; the memory and outputs start afresh.
     fn load_model(&mut self, log: &Logger) -> Result<(), String> {
-        if self.own_model && !self.model_file.is_empty() {
+        if self.own_model && !self.st.model_file.is_empty() {
             return Err(
                 "model: this slave runs the model data it was built for; the model \
                         parameter swaps in variants of an FMU's built-in model"
                     .into(),
             );
         }
-        if self.own_model {
+        if self.own_model || self.st.model_file == self.st.loaded_from {
             return Ok(());
         }
-        if self.model_file == self.loaded_from {
-            return Ok(());
-        }
-        let want = self.model_file.to_str().map_err(|_| "model: not UTF-8")?;
+        let want = self.st.model_file.clone();
+        let (leg, hash, origin) = self.open_model(&want)?;
+        self.leg = leg;
+        let st = &mut self.st;
+        st.memory = self.leg.memory();
+        st.outputs = self.leg.outputs();
+        st.model_hash = hash;
+        st.loaded_from = want;
+        st.dirty = true;
+        self.configured = false;
+        self.model_hash = CString::new(st.model_hash.as_str()).expect("hex digits");
+        log.log(
+            Status::Ok,
+            crate::fmi::Category::Calls,
+            format_args!(
+                "{}: running {origin}, model {:?}, model_hash {}",
+                log.call(),
+                self.leg.model().name,
+                st.model_hash
+            ),
+        );
+        Ok(())
+    }
+
+    /// The leg of the model data `want` names ("" the built-in model), with its
+    /// `model_hash` and a phrase for messages; nothing of the instance changes.
+    fn open_model(&self, want: &str) -> Result<(Leg, String, String), String> {
         let (text, origin) = if want.is_empty() {
             (
                 super::EMBEDDED_MODEL.to_string(),
@@ -376,37 +414,20 @@ impl LegApp {
                     "model = {want:?} is a relative path, but the importer gave no resource location: give an absolute one"
                 ));
             };
-            let text = std::fs::read_to_string(&path)
-                .map_err(|e| format!("model = {want:?}: {}: {e}", path.display()))?;
+            let text = super::model_file::read(&path, &format!("model = {want:?}"))?;
             (text, format!("model = {want:?} ({})", path.display()))
         };
         let spec = Spec::from_model_json(&text).map_err(|e| format!("{origin}: {e}"))?;
         same_interface(&self.vars, &interface::variables(&spec))
             .map_err(|e| format!("{origin} does not fit this FMU: {e}"))?;
         let model = Model::from_json(&text).map_err(|e| format!("{origin}: {e}"))?;
-        self.leg = Leg::new(model).map_err(|e| format!("{origin}: {e}"))?;
-        let st = &mut self.st;
-        st.memory = self.leg.memory();
-        st.outputs = self.leg.outputs();
-        st.model_hash = if want.is_empty() {
+        let leg = Leg::new(model).map_err(|e| format!("{origin}: {e}"))?;
+        let hash = if want.is_empty() {
             super::MODEL_HASH.to_string()
         } else {
             interface::model_hash(&text)
         };
-        st.dirty = true;
-        self.model_hash = CString::new(st.model_hash.as_str()).expect("hex digits");
-        self.loaded_from = self.model_file.clone();
-        log.log(
-            Status::Ok,
-            crate::fmi::Category::Calls,
-            format_args!(
-                "{}: running {origin}, model {:?}, model_hash {}",
-                log.call(),
-                self.leg.model().name,
-                st.model_hash
-            ),
-        );
-        Ok(())
+        Ok((leg, hash, origin))
     }
 
     pub fn model(&self) -> &Model {
@@ -435,8 +456,20 @@ impl LegApp {
     /// Evaluates the pipeline at the current inputs if they changed, logs its transitions
     /// and checks that every output is finite. Allocates nothing unless it logs.
     fn evaluate(&mut self, log: &Logger) -> Status {
+        if !self.configured {
+            self.leg.configure(&self.st.params);
+            self.configured = true;
+        }
         if !self.st.dirty {
-            return Status::Ok;
+            return if self.st.eval_warned {
+                self.st.warning()
+            } else {
+                Status::Ok
+            };
+        }
+        if let Err(e) = self.leg.check(&self.st.inputs, &self.st.params) {
+            log.error(format_args!("{}: {e}", log.call()));
+            return Status::Refused;
         }
         let st = &mut self.st;
         st.eval_time = st.time;
@@ -454,12 +487,16 @@ impl LegApp {
             }
         };
         st.dirty = false;
+        st.eval_warned = !report.is_clean();
         let mut status = Status::Ok;
-        if !report.is_clean() {
-            self.leg
-                .describe(&report, st.time, &st.params, &st.outputs, |msg| {
-                    log.warning(format_args!("{}: {msg}", log.call()))
-                });
+        if st.eval_warned {
+            if self.logged != Some((st.time, report)) {
+                self.leg
+                    .describe(&report, st.time, &st.params, &st.outputs, |msg| {
+                        log.warning(format_args!("{}: {msg}", log.call()))
+                    });
+                self.logged = Some((st.time, report));
+            }
             status = st.warning();
         }
         let n_leg = st.outputs.tau.len();
@@ -497,10 +534,12 @@ impl Slave for LegApp {
     }
 
     fn reset(&mut self, log: &Logger) -> Status {
+        // Everything back at its start values, `model` (the built-in model) included; the
+        // leg is still built from what it was.
+        let loaded = std::mem::take(&mut self.st.loaded_from);
         self.st.clone_from(&self.start);
+        self.st.loaded_from = loaded;
         self.warned.fill(false);
-        self.stop_time = None;
-        // `model` is back at its start value: the built-in model.
         self.model_file = CString::default();
         if let Err(e) = self.load_model(log) {
             log.error(format_args!("fmi2Reset: {e}"));
@@ -509,6 +548,8 @@ impl Slave for LegApp {
         self.st.clone_from(&self.start);
         self.leg.reset();
         self.leg.configure(&self.st.params);
+        self.configured = true;
+        self.logged = None;
         Status::Ok
     }
 
@@ -525,7 +566,7 @@ impl Slave for LegApp {
             ));
             return Status::Refused;
         }
-        self.stop_time = stop;
+        self.st.stop_time = stop;
         self.st.time = start_time;
         self.st.dirty = true;
         Status::Ok
@@ -536,8 +577,14 @@ impl Slave for LegApp {
             log.error(format_args!("fmi2ExitInitializationMode: {e}"));
             return Status::Error;
         }
-        self.leg.configure(&self.st.params);
-        self.evaluate(log)
+        // Configures the leg if a parameter changed since an evaluation in initialization
+        // mode, and evaluates if anything did: the outputs are those of the inputs and
+        // parameters alone, whether or not they were read before. What cannot be evaluated
+        // as set ends the initialization.
+        match self.evaluate(log) {
+            Status::Refused => Status::Error,
+            s => s,
+        }
     }
 
     fn do_step(&mut self, t: f64, h: f64, log: &Logger) -> Status {
@@ -550,7 +597,7 @@ impl Slave for LegApp {
         }
         // FMI 2.0 section 2.1.6: computing past a defined stopTime is an error (with the
         // same rounding slack as the communication point).
-        if let Some(stop) = self.stop_time {
+        if let Some(stop) = self.st.stop_time {
             if t + h > stop + 1e-9 * (1.0 + stop.abs()) {
                 log.error(format_args!(
                     "fmi2DoStep: the step to {} goes past stopTime = {stop} (fmi2SetupExperiment)",
@@ -572,7 +619,7 @@ impl Slave for LegApp {
         // changed even if no input did.
         self.st.dirty |= self.st.eval_time != t;
         let s = self.evaluate(log);
-        if s >= Status::Error {
+        if s >= Status::Refused {
             return s;
         }
         let st = &mut self.st;
@@ -598,7 +645,7 @@ impl Slave for LegApp {
             };
             if v.causality == Causality::Output && self.st.dirty {
                 let s = self.evaluate(log);
-                if s >= Status::Error {
+                if s >= Status::Refused {
                     return s;
                 }
             }
@@ -680,6 +727,7 @@ impl Slave for LegApp {
         }
         if !vr.is_empty() {
             self.st.dirty = true;
+            self.configured &= phase == Phase::Stepping;
         }
         // A zero direction means "not asked" (its outputs read 0). Masters that zero every
         // unconnected input do this without meaning to: say so, once per transition.
@@ -734,14 +782,25 @@ impl Slave for LegApp {
                 return Status::Refused;
             }
         }
+        if vr.is_empty() {
+            return Status::Ok;
+        }
+        // A value within min..max may still name no mode: tried on a copy, so that a refused
+        // call changes nothing (Integers are parameters: this is never on the stepping path).
+        let mut next = self.st.clone();
         for (&r, &x) in vr.iter().zip(value) {
-            let role = self.vars[r as usize].role;
-            if let Err(e) = self.st.set_integer(role, x) {
-                log.error(format_args!("fmi2SetInteger: {e}"));
+            let v = &self.vars[r as usize];
+            if let Err(e) = next.set_integer(v.role, x) {
+                log.error(format_args!(
+                    "fmi2SetInteger: {} = {x} refused: {e}",
+                    v.name
+                ));
                 return Status::Refused;
             }
-            self.st.dirty = true;
         }
+        next.dirty = true;
+        self.st = next;
+        self.configured = false;
         Status::Ok
     }
 
@@ -753,7 +812,7 @@ impl Slave for LegApp {
         }
         if self.st.dirty {
             let s = self.evaluate(log);
-            if s >= Status::Error {
+            if s >= Status::Refused {
                 return s;
             }
         }
@@ -793,47 +852,75 @@ impl Slave for LegApp {
         })
     }
 
-    fn set_string(&mut self, vr: u32, value: &CStr, phase: Phase, log: &Logger) -> Status {
-        let Some(v) = self.var(vr, Type::String, log) else {
-            return Status::Refused;
-        };
-        if v.causality == Causality::Output {
-            log.error(format_args!(
-                "fmi2SetString: {} is an output, it cannot be set",
-                v.name
-            ));
-            return Status::Refused;
+    fn set_string(&mut self, vr: &[u32], value: &[&CStr], phase: Phase, log: &Logger) -> Status {
+        // Check everything first, so a refused call changes nothing.
+        for (&r, v) in vr.iter().zip(value) {
+            let Some(var) = self.var(r, Type::String, log) else {
+                return Status::Refused;
+            };
+            if var.causality == Causality::Output {
+                log.error(format_args!(
+                    "fmi2SetString: {} is an output, it cannot be set",
+                    var.name
+                ));
+                return Status::Refused;
+            }
+            if phase == Phase::Stepping {
+                log.error(format_args!(
+                    "fmi2SetString: {} is a fixed parameter: set it before fmi2ExitInitializationMode",
+                    var.name
+                ));
+                return Status::Refused;
+            }
+            if v.to_str().is_err() {
+                log.error(format_args!("fmi2SetString: {} is not UTF-8", var.name));
+                return Status::Refused;
+            }
         }
-        if phase == Phase::Stepping {
-            log.error(format_args!(
-                "fmi2SetString: {} is a fixed parameter: set it before fmi2ExitInitializationMode",
-                v.name
-            ));
-            return Status::Refused;
+        for (&r, v) in vr.iter().zip(value) {
+            match self.vars[r as usize].role {
+                Role::ModelFile => {
+                    self.model_file = (*v).to_owned();
+                    self.st.model_file = v.to_str().expect("checked UTF-8").to_owned();
+                }
+                role => unreachable!("settable String variable with role {role:?}"),
+            }
         }
-        if value.to_str().is_err() {
-            log.error(format_args!("fmi2SetString: {} is not UTF-8", v.name));
-            return Status::Refused;
-        }
-        self.model_file = value.to_owned();
         Status::Ok
     }
 
     fn new_state(&self) -> State {
-        let mut s = self.st.clone();
-        self.leg.save(&mut s.memory);
-        s
+        self.st.clone()
     }
 
     fn save_state(&self, into: &mut State) {
         into.clone_from(&self.st);
-        self.leg.save(&mut into.memory);
     }
 
     fn restore_state(&mut self, from: &State) -> Result<(), String> {
-        self.same_model(from)?;
+        // The state runs the model it was taken with: built again if this instance now runs
+        // another (the file must still hold the same model data).
+        if from.loaded_from != self.st.loaded_from {
+            if self.own_model {
+                return Err("the FMU state runs a `model` of its own; this slave runs the model data it was built for".into());
+            }
+            let (leg, hash, origin) = self.open_model(&from.loaded_from)?;
+            if hash != from.model_hash {
+                return Err(format!(
+                    "the FMU state ran {origin} with model_hash {}, which now holds model data with model_hash {hash}",
+                    from.model_hash
+                ));
+            }
+            self.leg = leg;
+        } else {
+            self.same_model(from)?;
+        }
+        self.model_file = CString::new(from.model_file.as_str()).expect("checked: no NUL");
+        self.model_hash = CString::new(from.model_hash.as_str()).expect("hex digits");
         self.st.clone_from(from);
         self.leg.restore(&self.st.params, &self.st.memory);
+        self.configured = true;
+        self.logged = None;
         Ok(())
     }
 
@@ -916,7 +1003,16 @@ impl LegApp {
 
     /// A decoded state must be of this model: every vector its size, the memory the leg's.
     fn check_fits(&self, s: &State) -> Result<(), String> {
-        self.same_model(s)?;
+        // A state of another `model` is checked against that model when it is restored.
+        if s.loaded_from == self.st.loaded_from {
+            self.same_model(s)?;
+        }
+        if s.model_file.contains('\0') || s.loaded_from.contains('\0') {
+            return Err("FMU state: the model parameter holds a NUL".into());
+        }
+        if s.stop_time.is_some_and(|t| !t.is_finite()) {
+            return Err("FMU state: stopTime is not finite".into());
+        }
         let want = &self.start;
         let sizes = |s: &State| {
             let (i, p, o) = (&s.inputs, &s.params, &s.outputs);

@@ -335,12 +335,12 @@ pub struct Memory {
     pub history: History,
     /// The previous step's activations (criterion 6).
     pub carry: Carry,
-    /// The static optimisation's multipliers (warm start), filled by [`Leg::save`]
-    /// (`so_warm` false before the first solve).
+    /// The static optimisation's multipliers (warm start) at the last commit (`so_warm`
+    /// false before the first solve).
     pub so_lambda: Vec<f64>,
     pub so_warm: bool,
-    /// The capacity LPs' warm-start bases: the running copy is the Leg's, this one is filled
-    /// by [`Leg::save`] and put back by [`Leg::restore`].
+    /// The capacity LPs' warm-start bases at the last commit: every evaluation starts from
+    /// them (the solvers' running copies are scratch).
     pub cap_bases: Vec<Basis>,
     /// Criterion 4's warm start (its level's basis and certificate), the same way.
     pub so_minmax: MinMaxWarm,
@@ -355,6 +355,38 @@ pub struct Memory {
     pub contact_qdd: Vec<f64>,
     pub contact_time: f64,
     pub contact_warm: bool,
+    /// What the last committed step's outputs said, for the transitions a [`Report`] tells:
+    /// held here, not taken from the outputs of whatever was evaluated last, so that an
+    /// evaluation between two settings of the inputs leaves the report as it was.
+    pub last: Flags,
+}
+
+/// The outputs whose transitions are reported ([`Report`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Flags {
+    pub feasible: bool,
+    pub capacity_feasible: bool,
+    pub foot_singular: bool,
+    pub out_of_reach: bool,
+}
+
+impl Flags {
+    /// As a fresh leg's outputs read.
+    pub const FRESH: Flags = Flags {
+        feasible: true,
+        capacity_feasible: true,
+        foot_singular: false,
+        out_of_reach: false,
+    };
+
+    fn of(out: &Outputs) -> Flags {
+        Flags {
+            feasible: out.feasible,
+            capacity_feasible: out.capacity_feasible,
+            foot_singular: out.foot_singular,
+            out_of_reach: out.out_of_reach,
+        }
+    }
 }
 
 /// Why an evaluation or a commit failed.
@@ -401,6 +433,9 @@ pub struct Report {
     pub foot_became_singular: bool,
     /// The foot-contact target went out of reach.
     pub became_out_of_reach: bool,
+    /// No solver converged on the static optimisation: the reserves carry the moments
+    /// ([`crate::analysis::StaticOptimization::degraded`]); said at every such step.
+    pub muscles_unsolved: bool,
 }
 
 impl Report {
@@ -589,6 +624,7 @@ impl Leg {
             contact_qdd: vec![0.0; self.model.n_leg()],
             contact_time: 0.0,
             contact_warm: false,
+            last: Flags::FRESH,
         }
     }
 
@@ -624,11 +660,12 @@ impl Leg {
         self.fatigue.reset();
     }
 
-    /// Copies what lives in the workspaces into `memory` (before it is saved): the capacity
-    /// LPs' bases and the static optimisation's multipliers as they are now, also when the
-    /// last evaluation failed half-way (its solve may have moved them).
-    pub fn save(&self, memory: &mut Memory) {
-        memory.cap_bases.clone_from_slice(self.cws.bases());
+    /// Copies the solvers' warm starts into `memory` at the end of a committed step: the
+    /// capacity LPs' bases and the static optimisation's multipliers.
+    fn save(&self, memory: &mut Memory) {
+        for (to, from) in memory.cap_bases.iter_mut().zip(self.cws.bases()) {
+            to.copy_from(from);
+        }
         memory.so_minmax.copy_from(self.so.minmax_warm());
         let lambda = self.so.warm_start();
         memory.so_warm = lambda.len() == memory.so_lambda.len();
@@ -637,19 +674,26 @@ impl Leg {
         }
     }
 
+    /// Puts the warm starts of `memory` (the last committed step's) back into the solvers
+    /// before an evaluation, so that an evaluation depends on the committed memory and its
+    /// inputs alone: not on an evaluation before it in the same step (outputs read between two
+    /// changes of the inputs), nor on one that failed half-way.
+    fn resume(&mut self, memory: &Memory) {
+        self.cws.set_bases(&memory.cap_bases);
+        if !memory.so_warm || self.so.set_warm_start(&memory.so_lambda).is_err() {
+            self.so.reset();
+        }
+        self.so.set_minmax_warm(&memory.so_minmax);
+    }
+
     /// Continues from `memory` (a restored state): warm starts and fatigue.
     pub fn restore(&mut self, params: &Params, memory: &Memory) {
-        self.cws.set_bases(&memory.cap_bases);
         // Checked when decoded; a memory taken from this leg is valid.
         if self.fatigue.set_state(&memory.fatigue_state).is_err() {
             self.fatigue.reset();
         }
         self.configure(params);
-        // The solver continues from the multipliers it had when the memory was taken.
-        if !memory.so_warm || self.so.set_warm_start(&memory.so_lambda).is_err() {
-            self.so.reset();
-        }
-        self.so.set_minmax_warm(&memory.so_minmax);
+        self.resume(memory);
     }
 
     /// Whether `memory` fits this leg and the fatigue model takes its state.
@@ -694,6 +738,7 @@ impl Leg {
         out: &mut Outputs,
     ) -> Result<Report, StepError> {
         let mut report = Report::default();
+        self.resume(memory);
         self.motion(time, inputs, params, memory, out, &mut report)?;
         self.load = inputs.load;
         // The foot-contact solve leaves the kinematics of its solution in the workspace,
@@ -731,11 +776,43 @@ impl Leg {
         self.solve_muscles(time, params, memory, out, &mut report)?;
         let status = self.solve_capacity(inputs, params, out);
         self.fatigue_drive(inputs, params, memory, out);
-        report.capacity_became_infeasible = out.capacity_feasible && !status.feasible;
-        report.foot_became_singular = !out.foot_singular && status.foot_singular;
+        report.capacity_became_infeasible = memory.last.capacity_feasible && !status.feasible;
+        report.foot_became_singular = !memory.last.foot_singular && status.foot_singular;
         out.capacity_feasible = status.feasible;
         out.foot_singular = status.foot_singular;
         Ok(report)
+    }
+
+    /// Whether `inputs` and `params` ask something this leg can do as asked, before an
+    /// evaluation: a direction of length zero would drop the force it carries (the pad's
+    /// normal push, the seat's support) without a word. The message names the input.
+    pub fn check(&self, inputs: &Inputs, params: &Params) -> Result<(), String> {
+        let zero = |v: &[f64; 3]| v.iter().all(|x| *x == 0.0);
+        let pad = &inputs.pad;
+        if params.foot_load != FootLoad::Inputs && pad.normal_force > 0.0 && zero(&pad.normal) {
+            return Err(format!(
+                "pad.normal is the zero vector, so pad.normal_force = {} N has no direction to press in: give pad.normal a direction, or set pad.normal_force to 0",
+                pad.normal_force
+            ));
+        }
+        let seat = &params.seat;
+        if seat.max_force > 0.0 {
+            if zero(&seat.normal) {
+                return Err(format!(
+                    "seat.normal is the zero vector, so the seat (seat.max_force = {} N) has no direction to push in: give seat.normal a direction, or set seat.max_force to 0",
+                    seat.max_force
+                ));
+            }
+            if self.femur.is_none() {
+                return Err(format!(
+                    "seat.max_force = {} N, but model {:?} has no body femur_{} for the seat to hold",
+                    seat.max_force,
+                    self.model.name,
+                    self.model.side
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// Whether [`Leg::commit`] takes a step of `h` at `time` (checked before the evaluation,
@@ -772,6 +849,8 @@ impl Leg {
         }
         memory.carry.activation.copy_from_slice(&out.activation);
         memory.carry.time = Some(time);
+        memory.last = Flags::of(out);
+        self.save(memory);
         if self.fatigue.model() != FatigueModel::None {
             self.fatigue
                 .advance(h, &memory.drive, &mut self.fatigue_scratch)
@@ -797,7 +876,7 @@ impl Leg {
         self.q.copy_from_slice(&inputs.q);
         self.qd.copy_from_slice(&inputs.qd);
         self.qdd.copy_from_slice(&inputs.qdd);
-        let was_out = out.out_of_reach;
+        let was_out = memory.last.out_of_reach;
         if params.motion_input == MotionInput::FootContact {
             let contact = self
                 .contact
@@ -909,7 +988,8 @@ impl Leg {
                 out.reaction_moment[3 * (j - 1) + k] = self.ws.reaction_moment[j][k];
             }
         }
-        report.became_infeasible = out.feasible && !self.so.feasible;
+        report.muscles_unsolved = self.so.degraded;
+        report.became_infeasible = memory.last.feasible && !self.so.feasible && !self.so.degraded;
         out.feasible = self.so.feasible;
         Ok(())
     }
@@ -1154,6 +1234,12 @@ impl Leg {
             });
             emit(&format_args!(
                 "at time {time} the muscles cannot produce the motion; reserves above reserve_tolerance = {tol} N.m at{over}"
+            ));
+        }
+        if report.muscles_unsolved {
+            emit(&format_args!(
+                "at time {time} no solver converged on the static optimisation (criterion {}); the muscles are at their least forces and the reserves carry the moments, and feasible is false",
+                params.so.criterion as i32
             ));
         }
         if report.capacity_became_infeasible {

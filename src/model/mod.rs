@@ -245,6 +245,27 @@ impl Model {
                 "{nc} coordinates; the pelvis alone has {PELVIS_DOF}"
             ));
         }
+        // The side decides which femur the seat holds and which names the interface gives:
+        // a left leg named as a right one would run with its seat silently off.
+        let other = match self.side.as_str() {
+            "r" => "l",
+            "l" => "r",
+            s => return Err(format!("side {s:?}: \"r\" or \"l\"")),
+        };
+        let sided = |suffix: &str| {
+            self.bodies
+                .iter()
+                .map(|b| &b.name)
+                .chain(self.coordinates.iter().map(|c| &c.name))
+                .find(|n| n.ends_with(&format!("_{suffix}")))
+        };
+        if let (None, Some(name)) = (sided(&self.side), sided(other)) {
+            return Err(format!(
+                "side {:?}, but its bodies and coordinates are named for side {other:?} ({name}): \
+                 set side to {other:?}, or import the other leg",
+                self.side
+            ));
+        }
         if nc - PELVIS_DOF > MAX_LEG {
             return Err(format!(
                 "{} leg coordinates: at most {MAX_LEG} are supported",

@@ -363,7 +363,7 @@ fn drive(
             }
             Type::String => {
                 let c = CString::new(value.as_bytes()).map_err(|e| bad(e.to_string()))?;
-                app.set_string(v.vr, &c, Phase::Initialization, &log)
+                app.set_string(&[v.vr], &[c.as_c_str()], Phase::Initialization, &log)
             }
         };
         if status >= Status::Refused {

@@ -49,9 +49,14 @@ pub const SUPPORT_PRICE: f64 = 1e-2;
 /// muscles (10^4 times lower moves it by less than 1e-6 degree, tests/leg/leg_pad.rs), large
 /// enough for the dual kernel's conditioning.
 pub const PAD_PRICE: f64 = 1e-6;
+
+/// How many times its iteration budget a solve that ran out of iterations gets once more,
+/// from a cold start (a pad at 10^5 N takes about 90 Newton steps, twice the default budget).
+pub const RETRY_ITERATIONS: u32 = 10;
 use crate::muscle::curves::activation_rate;
 use crate::muscle::thelen::{FiberVelocity, Thelen};
 use crate::solver::minmax::{cap, MinMax, MinMaxInfo, MinMaxWarm};
+use crate::solver::reference;
 use crate::solver::{DualSolver, PowerCost, Problem, QuadraticCost, Settings, Status};
 
 /// Criterion 4's caps are taken at `t* (1 + MINMAX_SLACK)`: at `t*` itself the box is only
@@ -187,6 +192,9 @@ pub struct StaticOptimization {
     pub fmax: Vec<f64>,
     pub reserve: Vec<f64>,
     pub feasible: bool,
+    /// No solver converged this step: the muscles are where they cost least and the
+    /// reserves carry the moments (not an optimum; `feasible` is false).
+    pub degraded: bool,
     pub status: Status,
     pub iterations: u32,
 }
@@ -245,6 +253,7 @@ impl StaticOptimization {
             fmax: vec![0.0; nm],
             reserve: vec![0.0; m],
             feasible: true,
+            degraded: false,
             status: Status::Unsolved,
             iterations: 0,
         }
@@ -305,6 +314,7 @@ impl StaticOptimization {
         let n = self.n_variables(nm, m);
         self.bounds(ws, settings, strength);
         let crit = settings.criterion;
+        self.degraded = false;
         let on_act = crit.on_activation();
         // Rows: sum_i r_ic F_i + r_c = tau_c, F_i = f0_i + a_i s_i (activation criteria) or F_i.
         self.b.copy_from_slice(&ws.tau[..m]);
@@ -454,16 +464,65 @@ impl StaticOptimization {
             }
         } else {
             self.minmax_level = f64::NAN;
-            let status = if on_act && settings.activation_exponent != 2.0 {
-                self.solver.solve(
-                    &prob,
-                    &PowerCost::new(&self.weights[..n], settings.activation_exponent),
-                )
-            } else {
-                self.solver
-                    .solve(&prob, &QuadraticCost::new(&self.weights[..n]))
-            };
+            let (weights, power) = (
+                &self.weights[..n],
+                (on_act && settings.activation_exponent != 2.0)
+                    .then_some(settings.activation_exponent),
+            );
+            let mut status = solve_separable(&mut self.solver, &prob, weights, power);
             self.iterations = self.solver.info().iterations;
+            if status == Status::MaxIterations {
+                // A demand far beyond the muscles (a pad pressed near 10^5 N: every N m on the
+                // reserves) starts the Newton steps far from the optimum, where they are
+                // damped: their count grows past the budget meant for a step near the last
+                // one. Once more from a cold start with RETRY_ITERATIONS times the budget.
+                let budget = *self.solver.settings();
+                let more = Settings {
+                    max_iter: budget.max_iter * RETRY_ITERATIONS,
+                    ..budget
+                };
+                self.solver.reset();
+                self.solver
+                    .set_settings(more)
+                    .expect("a larger budget is valid");
+                status = solve_separable(&mut self.solver, &prob, weights, power);
+                self.iterations += self.solver.info().iterations;
+                self.solver
+                    .set_settings(budget)
+                    .expect("the settings it had");
+            }
+            if status == Status::MaxIterations {
+                // Still not: a pad variable inside its box whose column (the normal force
+                // times the foot's Jacobian, 10^4 N m) is priced at PAD_PRICE puts curvatures
+                // 10^14 apart into the dual, where Newton's steps stall. The referee solves
+                // it, scaled (Clarabel, interior point: 10-20 iterations). This path allocates;
+                // the twin fuzzing met it on 12 of 7000 steps, all of far-off demands.
+                let r = reference::solve_scaled_reference(&prob, weights, power.unwrap_or(2.0));
+                if r.status.is_solved() {
+                    self.solver.adopt(&prob, &r.x, &r.lambda);
+                    self.iterations += r.iterations;
+                    status = Status::Solved;
+                }
+            }
+            if status == Status::MaxIterations {
+                // Neither: the step still has an answer, the one an infeasible demand gets,
+                // said as such (`degraded`): every muscle and the pad where it costs least,
+                // the reserves carrying the moments exactly. The fuzzing met this on a few
+                // steps in 10^4 of demands of 8e4 N m, far beyond any leg.
+                let mut x: Vec<f64> = (0..n)
+                    .map(|j| 0.0f64.clamp(self.lower[j], self.upper[j]))
+                    .collect();
+                for c in 0..m {
+                    let pushed: f64 = (0..n)
+                        .filter(|&j| !(nm..nm + m).contains(&j))
+                        .map(|j| self.a[j * m + c] * x[j])
+                        .sum();
+                    x[nm + c] = (self.b[c] - pushed) / settings.reserve_torque;
+                }
+                self.solver.adopt(&prob, &x, &vec![0.0; m]);
+                self.degraded = true;
+                status = Status::Solved;
+            }
             status
         };
         let x = self.solver.x();
@@ -510,6 +569,7 @@ impl StaticOptimization {
                 self.feasible = false;
             }
         }
+        self.feasible &= !self.degraded;
         status
     }
 
@@ -573,6 +633,19 @@ impl StaticOptimization {
     pub fn set_warm_start(&mut self, lambda: &[f64]) -> Result<(), &'static str> {
         let n = self.n_variables(self.muscles.len(), lambda.len());
         self.solver.set_lambda(n, lambda)
+    }
+}
+
+/// The quadratic criterion (`power` None) or the activation power of `weights` on `prob`.
+fn solve_separable(
+    solver: &mut DualSolver,
+    prob: &Problem,
+    weights: &[f64],
+    power: Option<f64>,
+) -> Status {
+    match power {
+        Some(p) => solver.solve(prob, &PowerCost::new(weights, p)),
+        None => solver.solve(prob, &QuadraticCost::new(weights)),
     }
 }
 

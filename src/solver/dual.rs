@@ -182,6 +182,18 @@ impl DualSolver {
         Ok(())
     }
 
+    /// Takes `x` and `lambda` as the solution of `prob` found by another solver (the
+    /// referee, where this one stalled): [`Self::x`] and [`Self::lambda`] read them, and the
+    /// next solve starts from `lambda`.
+    pub fn adopt(&mut self, prob: &Problem, x: &[f64], lambda: &[f64]) {
+        let (n, m) = (prob.n, prob.m);
+        assert!(n <= self.n_cap && m <= self.m_cap && x.len() == n && lambda.len() == m);
+        self.x[..n].copy_from_slice(x);
+        self.lambda[..m].copy_from_slice(lambda);
+        self.shape = Some((n, m));
+        self.info.status = Status::Solved;
+    }
+
     /// Solves `min Σ f_i(x_i) s.t. A x = b, l ≤ x ≤ u`; results in [`Self::x`],
     /// [`Self::lambda`], [`Self::info`].
     pub fn solve<C: SeparableCost>(&mut self, prob: &Problem, cost: &C) -> Status {

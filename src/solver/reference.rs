@@ -231,3 +231,72 @@ pub fn solve_power_reference(
         iterations: iters,
     }
 }
+
+/// [`solve_power_reference`] on a problem scaled for an interior-point method, for the
+/// problems the kernel stalls on (columns 10^5 times apart, right-hand sides of 10^5):
+/// the variables a box holds at one value, and those no row sees, are set apart (fixed, they
+/// leave no interior, and Clarabel reports the problem infeasible); each column is scaled to a
+/// largest entry of 1 and the right-hand side to one of 1 (unscaled, Clarabel reports such a
+/// problem infeasible in one or two iterations). The solution is the unscaled problem's.
+pub fn solve_scaled_reference(prob: &Problem, weights: &[f64], p: f64) -> ReferenceSolution {
+    let (m, n) = (prob.m, prob.n);
+    // A variable no row sees sits where its cost is least: the point of its box nearest 0.
+    let free: Vec<usize> = (0..n)
+        .filter(|&j| prob.lower[j] < prob.upper[j] && prob.column(j).iter().any(|a| *a != 0.0))
+        .collect();
+    let mut b = prob.b.to_vec();
+    let mut x = vec![0.0; n];
+    for j in (0..n).filter(|j| !free.contains(j)) {
+        x[j] = 0.0f64.clamp(prob.lower[j], prob.upper[j]);
+        for (bi, a) in b.iter_mut().zip(prob.column(j)) {
+            *bi -= a * x[j];
+        }
+    }
+    // Each column scaled to a largest entry of 1 (x' = c x, its weight w / c^p): the pad's
+    // columns are 10^4 times the reserves'.
+    let scale: Vec<f64> = free
+        .iter()
+        .map(|&j| {
+            let c = prob.column(j).iter().fold(0.0f64, |c, a| c.max(a.abs()));
+            if c > 0.0 {
+                c
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let mut a = Vec::with_capacity(m * free.len());
+    let (mut lower, mut upper, mut w) = (vec![], vec![], vec![]);
+    for (&j, &c) in free.iter().zip(&scale) {
+        a.extend(prob.column(j).iter().map(|v| v / c));
+        lower.push(prob.lower[j] * c);
+        upper.push(prob.upper[j] * c);
+        w.push(weights[j] / c.powf(p));
+    }
+    // And the right-hand side to a largest entry of 1 (x'' = x' / sb; the cost by sb^-p,
+    // which changes no optimum; the multipliers by sb^(1-p)).
+    let sb = b.iter().fold(0.0f64, |s, v| s.max(v.abs())).max(1.0);
+    b.iter_mut().for_each(|v| *v /= sb);
+    lower.iter_mut().for_each(|v| *v /= sb);
+    upper.iter_mut().for_each(|v| *v /= sb);
+    let reduced = Problem::new(m, free.len(), &a, &b, &lower, &upper);
+    // Tight tolerances (the kernel's answers are exact to 1e-13); Clarabel's defaults where
+    // those do not converge.
+    let mut r = solve_power_reference(&reduced, &w, p, reference_settings());
+    if !r.status.is_solved() {
+        r = solve_power_reference(&reduced, &w, p, default_settings());
+    }
+    if !r.status.is_solved() {
+        return r;
+    }
+    for (k, &j) in free.iter().enumerate() {
+        x[j] = (r.x[k] * sb / scale[k]).clamp(prob.lower[j], prob.upper[j]);
+    }
+    let objective = (0..n).map(|j| weights[j] * x[j].abs().powf(p)).sum();
+    ReferenceSolution {
+        lambda: r.lambda.iter().map(|l| l * sb.powf(p - 1.0)).collect(),
+        x,
+        objective,
+        ..r
+    }
+}

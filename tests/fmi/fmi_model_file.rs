@@ -224,15 +224,18 @@ fn reset_returns_to_the_built_in_model() {
     }
 }
 
-/// A state of one model is refused by an instance running another (both in memory and
-/// serialized), and replays bit for bit in an instance running the same file.
+/// A state carries the model it ran (the `model` parameter is in it): restored into an
+/// instance running another model, in memory or serialized, it runs its own again and
+/// replays bit for bit, and `model` and `model_hash` read as they did. Refused, changing
+/// nothing, when the file now holds other model data.
 #[test]
-fn fmu_states_stay_with_their_model() {
+fn fmu_states_carry_their_model() {
     let path = common::data("subject01_r.json").display().to_string();
     let a = with_model("state_a", Some(&path));
     for k in 0..5 {
         a.step_with_inputs(k as f64 * H, H);
     }
+    let hash = get_string(&a, "model_hash");
     let mut s: fmi2FMUstate = std::ptr::null_mut();
     let mut size = 0usize;
     let buf = unsafe {
@@ -246,35 +249,62 @@ fn fmu_states_stay_with_their_model() {
         .map(|k| bits(&a.step_with_inputs(k as f64 * H, H)))
         .collect();
 
+    // Serialized, into an instance of the built-in model.
     let builtin = with_model("state_builtin", None);
     let mut t: fmi2FMUstate = std::ptr::null_mut();
     unsafe {
         assert_eq!(
             fmi2DeSerializeFMUstate(builtin.c, buf.as_ptr(), size, &mut t),
-            ERROR
+            OK,
+            "{:?}",
+            builtin.messages()
+        );
+        assert_eq!(
+            fmi2SetFMUstate(builtin.c, t),
+            OK,
+            "{:?}",
+            builtin.messages()
         );
     }
-    assert!(last_message(builtin.env)
-        .unwrap()
-        .text
-        .contains("model_hash"));
-    // The in-memory state of `a`, handed to an instance of the same FMU with the other model.
-    unsafe {
-        assert_eq!(fmi2SetFMUstate(builtin.c, s), ERROR);
-    }
-
-    let b = with_model("state_b", Some(&path));
-    unsafe {
-        assert_eq!(fmi2DeSerializeFMUstate(b.c, buf.as_ptr(), size, &mut t), OK);
-        assert_eq!(fmi2SetFMUstate(b.c, t), OK);
-    }
+    assert_eq!(get_string(&builtin, "model"), path);
+    assert_eq!(get_string(&builtin, "model_hash"), hash);
     let got: Vec<_> = (5..12)
-        .map(|k| bits(&b.step_with_inputs(k as f64 * H, H)))
+        .map(|k| bits(&builtin.step_with_inputs(k as f64 * H, H)))
         .collect();
     assert_eq!(got, expected);
+
+    // In memory, into an instance that runs the built-in model.
+    let other = with_model("state_other", None);
+    unsafe { assert_eq!(fmi2SetFMUstate(other.c, s), OK) };
+    let got: Vec<_> = (5..12)
+        .map(|k| bits(&other.step_with_inputs(k as f64 * H, H)))
+        .collect();
+    assert_eq!(got, expected);
+
+    // The file edited since: the state is refused and the instance runs on as it was.
+    let copy = tmp("state_copy.json", &std::fs::read_to_string(&path).unwrap());
+    let c = with_model("state_c", Some(&copy));
+    for k in 0..3 {
+        c.step_with_inputs(k as f64 * H, H);
+    }
+    let mut cs: fmi2FMUstate = std::ptr::null_mut();
+    unsafe { assert_eq!(fmi2GetFMUstate(c.c, &mut cs), OK) };
+    let text = std::fs::read_to_string(&copy).unwrap();
+    std::fs::write(&copy, text.replacen("\"name\"", "\"name\" ", 1)).unwrap();
+    let d = with_model("state_d", None);
+    let before = bits(&d.outputs());
+    unsafe { assert_eq!(fmi2SetFMUstate(d.c, cs), ERROR) };
+    assert!(
+        last_message(d.env).unwrap().text.contains("model_hash"),
+        "{:?}",
+        d.messages()
+    );
+    assert_eq!(get_string(&d, "model"), "");
+    assert_eq!(bits(&d.outputs()), before);
     unsafe {
         assert_eq!(fmi2FreeFMUstate(a.c, &mut s), OK);
-        assert_eq!(fmi2FreeFMUstate(b.c, &mut t), OK);
+        assert_eq!(fmi2FreeFMUstate(builtin.c, &mut t), OK);
+        assert_eq!(fmi2FreeFMUstate(c.c, &mut cs), OK);
     }
 }
 
@@ -403,6 +433,11 @@ fn a_slave_of_its_own_model_keeps_it() {
 
     assert_eq!(app.reset(&log), Status::Ok);
     let path = CString::new(common::data("gait2392_r.json").to_str().unwrap()).unwrap();
-    app.set_string(vr(&app, "model"), &path, Phase::Initialization, &log);
+    app.set_string(
+        &[vr(&app, "model")],
+        &[path.as_c_str()],
+        Phase::Initialization,
+        &log,
+    );
     assert_eq!(app.exit_initialization_mode(&log), Status::Error);
 }

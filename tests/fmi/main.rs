@@ -15,6 +15,7 @@ mod fmi_header;
 mod fmi_interface;
 mod fmi_model_file;
 mod fmi_muscles;
+mod fmi_reliability;
 mod fmi_state;
 mod fmi_threads;
 mod fmi_values;

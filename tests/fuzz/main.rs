@@ -6,7 +6,11 @@
 //!   against the FMI 2.0 co-simulation state table transcribed here from the standard
 //!   (FMI 2.0.4, section 4.2.4), not from `src/fmi/state.rs`; every non-finite value after
 //!   fmi2OK/fmi2Warning is a finding.
-//! - `states`: `fmi2DeSerializeFMUstate` of arbitrary and corrupted bytes.
+//! - `states`: `fmi2DeSerializeFMUstate` of arbitrary and corrupted bytes, ending at a page
+//!   the process may not read, with sizes that sometimes claim more than there is.
+//! - `twins`: two instances of a drawn configuration (contact, pad, seat, polygon, fatigue,
+//!   `model`) stepped alike, one of them also refused, read and saved at random: every status
+//!   and output agrees bit for bit; `model` files that are no model data fail by name.
 //! - `osim`: the `.osim` importer on mutated gait2392 files (an error, never a panic).
 //! - `model_json`: the model data reader on mutated `data/gait2392_r.json`, and a step of
 //!   every model it accepts.
@@ -24,6 +28,7 @@ mod model_json;
 mod motion_files;
 mod osim;
 mod states;
+mod twins;
 
 /// How many times the default budget each target runs.
 pub fn scale() -> usize {

@@ -57,6 +57,51 @@ fn mutate(rng: &mut Rng, good: &[c_char]) -> Vec<c_char> {
     b
 }
 
+/// A buffer whose end touches a page mapped without access.
+struct Guarded {
+    base: *mut u8,
+    len: usize,
+    guard: *mut u8,
+}
+
+impl Guarded {
+    fn new(capacity: usize) -> Guarded {
+        let page = 4096;
+        let len = capacity.div_ceil(page) * page + page;
+        unsafe {
+            let base = libc::mmap(
+                std::ptr::null_mut(),
+                len,
+                libc::PROT_READ | libc::PROT_WRITE,
+                libc::MAP_PRIVATE | libc::MAP_ANONYMOUS,
+                -1,
+                0,
+            );
+            assert_ne!(base, libc::MAP_FAILED);
+            let base = base as *mut u8;
+            let guard = base.add(len - page);
+            assert_eq!(libc::mprotect(guard as *mut _, page, libc::PROT_NONE), 0);
+            Guarded { base, len, guard }
+        }
+    }
+
+    /// `b` copied to end at the guard page; its first byte.
+    fn place(&mut self, b: &[c_char]) -> *const c_char {
+        assert!(b.len() <= self.len - 4096);
+        unsafe {
+            let at = self.guard.sub(b.len()) as *mut c_char;
+            std::ptr::copy_nonoverlapping(b.as_ptr(), at, b.len());
+            at
+        }
+    }
+}
+
+impl Drop for Guarded {
+    fn drop(&mut self) {
+        unsafe { libc::munmap(self.base as *mut _, self.len) };
+    }
+}
+
 #[test]
 fn corrupted_or_random_states_are_refused() {
     let f = Fmu::new("fuzz_states");
@@ -67,15 +112,25 @@ fn corrupted_or_random_states_are_refused() {
     let mut findings = Vec::new();
     let outs = output_vrs();
     let t0 = std::time::Instant::now();
+    let mut guarded = Guarded::new(2 * good.len() + 64);
     for i in 0..n {
         let b = mutate(&mut rng, &good);
+        // The bytes end where a page the process may not read begins, and the size given
+        // sometimes claims more than there is: a read past the state is a crash.
+        let at = guarded.place(&b);
+        let size = b.len()
+            + if rng.chance(0.3) {
+                1 + rng.below(5000)
+            } else {
+                0
+            };
         let r = no_panic("deserialize", || unsafe {
             let mut h: fmi2FMUstate = std::ptr::null_mut();
-            let s = fmi2DeSerializeFMUstate(f.c, b.as_ptr(), b.len(), &mut h);
+            let s = fmi2DeSerializeFMUstate(f.c, at, size, &mut h);
             if s != OK {
                 return Ok(false);
             }
-            if b != good {
+            if b != good || size != b.len() {
                 return Err(format!(
                     "mutation {i}: corrupted bytes ({} of {}) accepted",
                     b.len(),

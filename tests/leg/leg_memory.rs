@@ -1,5 +1,6 @@
 //! The pipeline's memory is everything the next step depends on: saving it after a failed
-//! evaluation and restoring it replays the following steps bit for bit.
+//! evaluation and restoring it replays the following steps bit for bit, and an evaluation
+//! depends on the memory and its inputs only, not on evaluations before it.
 use myofmu::leg::Leg;
 use myofmu::model::Model;
 
@@ -35,14 +36,14 @@ fn a_memory_saved_after_a_failed_evaluation_replays_bit_for_bit() {
         leg.commit(t, 1e-3, &inputs, &params, &out, &mut mem)
             .unwrap();
     }
-    // A failed evaluation (a speed no solver can use), then the snapshot.
+    // A failed evaluation (a speed no solver can use), then the snapshot: the failure moved
+    // the solvers' scratch, not the memory of the last commit.
     let mut bad = inputs.clone();
     bad.qd[6] = 1e300;
     assert!(leg
         .evaluate(0.01, &bad, &params, &mut mem, &mut out)
         .is_err());
-    let mut saved = mem.clone();
-    leg.save(&mut saved);
+    let saved = mem.clone();
     let run = |leg: &mut Leg, mem: &mut myofmu::leg::Memory| -> Vec<Vec<u64>> {
         let mut inputs = inputs.clone();
         let mut out = leg.outputs();

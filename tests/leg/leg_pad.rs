@@ -386,3 +386,45 @@ fn minimal_joint_torques_choose_the_foot_force_no_grid_point_beats() {
     // And the grid's best lies next to it: the minimum is not at a grid point by luck.
     assert!(best - at_chosen < 0.05 * at_chosen);
 }
+
+/// Pressed up to the input's limit (10^5 N) at postures over the pedal's travel and speeds:
+/// every criterion solves, the reserves taking what the muscles cannot (the solver ran out
+/// of iterations near 10^5 N under criteria 1, 2, 3, 5 and 6, and the step failed).
+#[test]
+fn every_criterion_solves_up_to_the_largest_normal_force() {
+    let mut l = leg();
+    let m = l.model().clone();
+    let (hip, knee) = (
+        m.coordinate_index("hip_flexion_r").unwrap(),
+        m.coordinate_index("knee_angle_r").unwrap(),
+    );
+    let mut failures = Vec::new();
+    for c in 1..=6 {
+        let crit = Criterion::try_from(c).unwrap();
+        for k in 0..8 {
+            for normal in [2e4, 5e4, 9.915e4, 1e5] {
+                let mut inputs = pressing(&l, normal, 0.6);
+                let s = k as f64 / 7.0;
+                inputs.q[hip] = 1.5 + 0.6 * s;
+                inputs.q[knee] = -0.5 - 1.0 * s;
+                inputs.qd[hip] = 2.0 * (s - 0.5);
+                inputs.qd[knee] = -3.0 * (s - 0.5);
+                let mut params = l.params();
+                params.foot_load = FootLoad::Chosen;
+                params.so.criterion = crit;
+                l.configure(&params);
+                let (mut mem, mut out) = (l.memory(), l.outputs());
+                match l.evaluate(0.0, &inputs, &params, &mut mem, &mut out) {
+                    Ok(_) if !out.feasible && out.force.iter().all(|f| f.is_finite()) => {}
+                    Ok(_) => failures.push(format!(
+                        "criterion {c}, {normal} N, posture {k}: feasible or not finite"
+                    )),
+                    Err(e) => {
+                        failures.push(format!("criterion {c}, {normal} N, posture {k}: {e:?}"))
+                    }
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}

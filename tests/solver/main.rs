@@ -10,3 +10,4 @@ mod solver_lp;
 mod solver_minmax;
 mod solver_power;
 mod solver_qp;
+mod solver_stalled;

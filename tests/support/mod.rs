@@ -5,6 +5,7 @@
 #![allow(dead_code)]
 pub mod alloc_counter;
 pub mod common;
+pub mod contact_target;
 pub mod fmi_support;
 pub mod solver_common;
 pub mod variadic_logger;

@@ -7,7 +7,11 @@
 //! `model=data/subject01_r.json` to soak a model file loaded at run time, ...); `step=0.01`
 //! the communication step (s); `warnings` gives the FMU a logger (printing the first five
 //! messages, counting the others); `log` also switches every category on, `logCalls`
-//! included: three messages formatted per step.
+//! included: three messages formatted per step. `contact` feeds the foot-contact inputs
+//! (`motion_input=1`) with the trial's own foot point and pitch (the model's forward
+//! kinematics of each row, rates by central differences); `pad=N` feeds the pad inputs
+//! (`foot_load=1` or 2) with a pedal 15 degrees below the horizontal pressed with N newtons,
+//! +-30 % over a 1.2 s cycle.
 //!
 //! Defaults: 10^7 steps of 1 ms, the subject01 walking trial's inputs forth and back (1500
 //! rows a pass; every tenth pass held still at one row), `fatigue_model` 1, the other parameters at
@@ -117,6 +121,80 @@ impl Histogram {
     }
 }
 
+/// The foot-contact inputs of every row, appended as columns: the `task.foot_point` (its
+/// start value) and the foot pitch of the row's own posture, rates by central differences.
+fn contact_columns(
+    rows: &mut [Vec<f64>],
+    in_vr: &mut Vec<u32>,
+    in_col: &mut Vec<usize>,
+    vars: &[myofmu::fmu::interface::Variable],
+) {
+    use myofmu::fmu::interface::Role;
+    use myofmu::model::{foot_contact::foot_pitch, Model, Workspace};
+    let model = Model::from_json(myofmu::fmu::EMBEDDED_MODEL).expect("the built-in model");
+    let mut ws = Workspace::new(&model);
+    let nc = model.n_coordinates();
+    let q_col: Vec<usize> = (0..nc)
+        .map(|i| {
+            let vr = vars.iter().find(|v| v.role == Role::Q(i)).unwrap().vr;
+            in_col[in_vr.iter().position(|r| *r == vr).unwrap()]
+        })
+        .collect();
+    let start = |n: &str| vars.iter().find(|v| v.name == n).unwrap().start.unwrap();
+    let point = ["x", "y", "z"].map(|a| start(&format!("task.foot_point.{a}")));
+    let calcn = model.foot_body();
+    let z = vec![0.0; nc];
+    let at: Vec<[f64; 4]> = rows
+        .iter()
+        .map(|r| {
+            let q: Vec<f64> = q_col.iter().map(|&c| r[c]).collect();
+            model.kinematics(&mut ws, &q, &z, &z);
+            let p = model.point_in_ground(&ws, calcn, &point);
+            let pitch = foot_pitch(&ws.bodies[calcn].rot, &ws.bodies[0].rot);
+            [p[0], p[1], p[2], pitch]
+        })
+        .collect();
+    let n = rows.len();
+    let first = rows[0].len();
+    for i in 0..n {
+        let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+        let dt = |j: usize, k: usize| rows[k][0] - rows[j][0];
+        let mut cols = Vec::new();
+        for k in 0..4 {
+            let v = (at[b][k] - at[a][k]) / dt(a, b);
+            let (a2, b2) = (a.max(1).min(n - 2), b.max(1).min(n - 2));
+            let acc = |m: usize| {
+                (at[m + 1][k] - 2.0 * at[m][k] + at[m - 1][k]) / (0.5 * dt(m - 1, m + 1)).powi(2)
+            };
+            cols.extend([at[i][k], v, 0.5 * (acc(a2) + acc(b2))]);
+        }
+        rows[i].extend(cols);
+    }
+    let names = [
+        "contact.position.x",
+        "contact.velocity.x",
+        "contact.acceleration.x",
+        "contact.position.y",
+        "contact.velocity.y",
+        "contact.acceleration.y",
+        "contact.position.z",
+        "contact.velocity.z",
+        "contact.acceleration.z",
+        "contact.pitch",
+        "contact.pitch_rate",
+        "contact.pitch_acceleration",
+    ];
+    for (k, name) in names.iter().enumerate() {
+        in_vr.push(
+            vars.iter()
+                .find(|v| v.name == *name)
+                .expect("a contact input")
+                .vr,
+        );
+        in_col.push(first + k);
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let steps = args
@@ -132,19 +210,52 @@ fn main() {
             h = v.parse().expect("a step in seconds after step=");
             continue;
         }
+        if n == "pad" {
+            continue;
+        }
         config.retain(|(m, _)| m != n);
         config.push((n.to_string(), v.to_string()));
     }
     let Some(trial::Trial {
-        rows,
-        in_vr,
-        in_col,
+        mut rows,
+        mut in_vr,
+        mut in_col,
         out_vr,
         vars,
     }) = trial::load()
     else {
         return;
     };
+    if args.iter().any(|a| a == "contact") {
+        contact_columns(&mut rows, &mut in_vr, &mut in_col, &vars);
+    }
+    if let Some(n) = args.iter().find_map(|a| a.strip_prefix("pad=")) {
+        let n: f64 = n.parse().expect("a normal force in N after pad=");
+        let a = (-15.0f64).to_radians();
+        let first = rows[0].len();
+        for r in rows.iter_mut() {
+            let t = r[0];
+            let f = n * (1.0 + 0.3 * (2.0 * std::f64::consts::PI * t / 1.2).sin());
+            r.extend([a.cos(), a.sin(), 0.0, f]);
+        }
+        for (k, name) in [
+            "pad.normal.x",
+            "pad.normal.y",
+            "pad.normal.z",
+            "pad.normal_force",
+        ]
+        .iter()
+        .enumerate()
+        {
+            in_vr.push(
+                vars.iter()
+                    .find(|v| v.name == *name)
+                    .expect("a pad input")
+                    .vr,
+            );
+            in_col.push(first + k);
+        }
+    }
     let guid = CString::new(myofmu::fmu::GUID).unwrap();
     let name = CString::new("soak").unwrap();
     let cb = fmi2CallbackFunctions {

@@ -114,16 +114,18 @@ fn corrupted_or_random_states_are_refused() {
     let t0 = std::time::Instant::now();
     let mut guarded = Guarded::new(2 * good.len() + 64);
     for i in 0..n {
-        let b = mutate(&mut rng, &good);
-        // The bytes end where a page the process may not read begins, and the size given
-        // sometimes claims more than there is: a read past the state is a crash.
+        // The bytes end where a page the process may not read begins: a read past them is a
+        // crash. In 30 % of the calls the state is the good one and the size claims more than
+        // it holds (the importer's word is all the FMU has, so a size that lies about bytes
+        // whose header lies too cannot be caught; a size past an intact state must be).
+        let over = rng.chance(0.3);
+        let b = if over {
+            good.clone()
+        } else {
+            mutate(&mut rng, &good)
+        };
         let at = guarded.place(&b);
-        let size = b.len()
-            + if rng.chance(0.3) {
-                1 + rng.below(5000)
-            } else {
-                0
-            };
+        let size = b.len() + if over { 1 + rng.below(5000) } else { 0 };
         let r = no_panic("deserialize", || unsafe {
             let mut h: fmi2FMUstate = std::ptr::null_mut();
             let s = fmi2DeSerializeFMUstate(f.c, at, size, &mut h);

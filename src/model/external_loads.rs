@@ -111,6 +111,8 @@ pub struct FootLoadSeries {
     parts: Vec<ExternalLoadSeries>,
     /// The ExternalForces on bodies this leg does not have (the other leg): not used.
     pub ignored: Vec<String>,
+    /// The data file's reader warnings ([`Storage::warnings`]).
+    pub warnings: Vec<String>,
 }
 
 impl FootLoadSeries {
@@ -181,7 +183,11 @@ impl FootLoadSeries {
                 })?,
             );
         }
-        Ok(FootLoadSeries { parts, ignored })
+        Ok(FootLoadSeries {
+            parts,
+            ignored,
+            warnings: data.warnings.clone(),
+        })
     }
 
     pub fn at(&self, time: f64) -> ExternalLoad {

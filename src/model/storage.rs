@@ -18,16 +18,27 @@ pub struct Storage {
     pub label_line: usize,
     /// The file's line number of each row (1-based), for messages; empty when built in memory.
     pub lines: Vec<usize>,
+    /// What the reader took as OpenSim does but a user should hear of (a header's row or
+    /// column count that the data contradict), each naming the file when read from one.
+    pub warnings: Vec<String>,
 }
 
 impl Storage {
-    /// Reads a .sto/.mot file as OpenSim's Storage reader does (version 1 and the older
-    /// header): header lines up to `endheader` (`inDegrees=yes`, `nRows`, `nColumns`; the
-    /// first line, if no key, is the name), a line of column labels, then rows of
-    /// whitespace-separated numbers. Errors name the file and the line.
+    /// Reads a .sto/.mot file as OpenSim 4.6 reads it (version 1 and the older header):
+    /// header lines up to `endheader` (`inDegrees=yes` in any case, `nRows`/`datarows`,
+    /// `nColumns`/`datacolumns`; the first line, if no key, is the name), a line of column
+    /// labels, then rows of numbers separated by tabs or spaces, CRLF or LF, blank lines
+    /// anywhere after the header passed over. The rows are the data's: a header count that
+    /// disagrees is a warning, not an error (OpenSim's TimeSeriesTable reads every row and
+    /// ignores the counts; its Storage stops at nRows rows and ignores nColumns). Refused, as
+    /// TimeSeriesTable refuses them, with the file and line: no time column, a row of the
+    /// wrong length, a garbled or non-finite number, times that do not increase.
     pub fn read(path: &Path) -> Result<Storage, String> {
         let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
         let mut st = Storage::parse(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        for w in &mut st.warnings {
+            *w = format!("{}: {w}", path.display());
+        }
         // OpenSim takes a .mot without a version line (SIMM's format) to be in degrees.
         let mot = path
             .extension()
@@ -90,8 +101,8 @@ impl Storage {
             ));
         }
         if let Some(nc) = n_cols.filter(|&nc| nc != st.labels.len()) {
-            return Err(format!(
-                "line {label_line}: {} column labels, but the header says nColumns={nc}",
+            st.warnings.push(format!(
+                "line {label_line}: {} column labels, but the header says {nc} columns; the labels are used (as OpenSim does)",
                 st.labels.len()
             ));
         }
@@ -127,8 +138,8 @@ impl Storage {
             st.lines.push(k);
         }
         if let Some(nr) = n_rows.filter(|&nr| nr != st.rows.len()) {
-            return Err(format!(
-                "the header says nRows={nr}, but there are {} rows (file cut short?)",
+            st.warnings.push(format!(
+                "the header says {nr} rows, but the file has {}; every row is read (as OpenSim's TimeSeriesTable does)",
                 st.rows.len()
             ));
         }

@@ -259,12 +259,65 @@ fn a_number_that_is_not_is_refused_at_its_line() {
     );
 }
 
+/// What OpenSim 4.6 reads without a word, `myofmu run` takes too, with the same results:
+/// header counts the data contradict (`datarows 2250` over 1500 rows, as a running trial of
+/// OpenSim's examples has it; `nColumns` one off) warned naming the file, CRLF line endings,
+/// spaces for tabs, blank lines between and after the rows. (OpenSim's own reading of the
+/// same quirks is checked in tests/python/test_opensim_files.py.)
 #[test]
-fn a_short_file_is_refused() {
-    let Some(p) = edited("short", |l| l.truncate(LABELS + 800)) else {
-        return;
+fn file_quirks_opensim_accepts_give_the_same_results() {
+    let Some(t) = trial() else { return };
+    let run_to = |coords: &Path, name: &str| -> (String, Storage) {
+        let dir = out_dir(&format!("cli_quirk_{name}"));
+        let (code, err) = myofmu_run(&[
+            t.osim.to_str().unwrap(),
+            coords.to_str().unwrap(),
+            "-o",
+            dir.to_str().unwrap(),
+            "--name",
+            "q",
+            "--no-progress",
+        ]);
+        assert_eq!(code, 0, "{name}: {err}");
+        (err, read(&dir, "q_inverse_dynamics.sto"))
     };
-    refused(&p, None, &["short.sto", "nRows=1500", "799 rows"]);
+    let (_, plain) = run_to(&t.kinematics, "plain");
+    let cases: [(&str, fn(&mut Vec<String>)); 4] = [
+        ("counts", |l| {
+            l[2] = "datarows 2250".into();
+            l[3] = "nColumns=25".into();
+        }),
+        ("spaces", |l| {
+            for line in l.iter_mut().skip(LABELS) {
+                *line = line.replace('\t', "   ");
+            }
+        }),
+        ("blank_lines", |l| {
+            l.insert(LABELS + 300, String::new());
+            l.extend(["".into(), "".into(), " ".into()]);
+        }),
+        ("crlf", |l| {
+            for line in l.iter_mut() {
+                line.push('\r');
+            }
+        }),
+    ];
+    for (name, edit) in cases {
+        let p = edited(name, edit).unwrap();
+        let (err, id) = run_to(&p, name);
+        if name == "counts" {
+            assert!(
+                err.contains(&format!("{name}.sto"))
+                    && err.contains("2250 rows, but the file has 1500"),
+                "{err}"
+            );
+            assert!(err.contains("says 25 columns"), "{err}");
+        } else {
+            assert!(!err.contains("myofmu run: warning"), "{name}: {err}");
+        }
+        assert_eq!(id.labels, plain.labels, "{name}");
+        assert_eq!(id.rows, plain.rows, "{name}: other results");
+    }
 }
 
 #[test]

@@ -3,7 +3,7 @@ against OpenSim's InverseDynamicsTool run now on the same files."""
 import numpy as np
 import pytest
 
-from myofmu_tools.opensim_run import myofmu_run, opensim_inverse_dynamics, trial_args
+from myofmu_tools.opensim_run import SUBJECT_OSIM, myofmu_run, opensim_inverse_dynamics, trial_args
 from myofmu_tools.tables import read_sto
 
 from conftest import reference
@@ -68,3 +68,58 @@ def test_lowpass_coordinates_give_opensims_inverse_dynamics(osim, tmp_path, cuto
     knee = mine["knee_angle_r_moment"] - unfiltered["knee_angle_r_moment"][rows]
     assert np.sqrt(np.mean(knee ** 2)) > 0.1
     print(f"OpenSim InverseDynamicsTool {t_osim:.2f} s; myofmu run: {res.stderr.strip()}")
+
+
+def _quirk(lines, name):
+    """The trial's kinematics with one of the quirks OpenSim users meet, as text."""
+    lines = list(lines)
+    labels = 6  # the index of the column-label line
+    if name == "counts":  # a running trial of OpenSim's examples says datarows 901 over 601
+        lines[2], lines[3] = "datarows 2250", "nColumns=25"
+    elif name == "spaces":
+        lines[labels:] = [l.replace("\t", "   ") for l in lines[labels:]]
+    elif name == "blank_lines":
+        lines.insert(labels + 300, "")
+        lines += ["", ""]
+    elif name == "crlf":
+        return "\r\n".join(lines) + "\r\n"
+    elif name == "time_repeats":  # refused by TimeSeriesTable; Storage drops the row silently
+        lines[labels + 101] = lines[labels + 100]
+    elif name == "short_row":  # refused by TimeSeriesTable
+        lines[labels + 50] = "\t".join(lines[labels + 50].split("\t")[:-1])
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize("quirk,accepted", [
+    ("counts", True), ("spaces", True), ("blank_lines", True), ("crlf", True),
+    ("time_repeats", False), ("short_row", False)])
+def test_file_quirks_are_taken_as_opensim_takes_them(osim, tmp_path, quirk, accepted):
+    kin = reference("trial", "subject01_walk1_Kinematics.sto")
+    text = _quirk(kin.read_text().splitlines(), quirk)
+    path = tmp_path / f"{quirk}.sto"
+    path.write_bytes(text.encode())
+    if accepted:
+        # One of OpenSim's two readers takes every row: TimeSeriesTable wants tabs and stops
+        # at a blank line; Storage, the ID and SO tools' reader, takes those but reads a
+        # wrong nColumns as the row length (1440 rows of 25 numbers here).
+        def rows(read):
+            try:
+                return read(str(path))
+            except Exception:
+                return 0
+        got = (rows(lambda p: osim.TimeSeriesTable(p).getNumRows()),
+               rows(lambda p: osim.Storage(p).getSize()))
+        assert max(got) == 1500, (quirk, got)
+    else:
+        with pytest.raises(Exception):
+            osim.TimeSeriesTable(str(path))
+    r = myofmu_run([SUBJECT_OSIM, path, "-o", tmp_path / "out", "--name", "q", "--no-progress"],
+                   check=False)
+    if accepted:
+        assert r.returncode == 0, r.stderr
+        assert ("myofmu run: warning:" in r.stderr) == (quirk == "counts"), r.stderr
+        if quirk == "counts":
+            assert f"{quirk}.sto" in r.stderr and "1500" in r.stderr
+    else:
+        assert r.returncode == 2, r.stderr
+        assert f"{quirk}.sto" in r.stderr and "line " in r.stderr, r.stderr

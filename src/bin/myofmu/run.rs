@@ -211,6 +211,9 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let model = &mf.model;
     let coords_name = a.coordinates.display().to_string();
     let st = Storage::read(&a.coordinates)?;
+    for w in &st.warnings {
+        eprintln!("myofmu run: warning: {w}");
+    }
     let settings = MotionSettings {
         known: mf.known.clone(),
         ..a.settings.clone()
@@ -220,6 +223,9 @@ pub fn run(args: &[String]) -> Result<(), String> {
         Some(p) => Some(FootLoadSeries::new(&ExternalLoadsFile::read(p)?, model)?),
         None => None,
     };
+    for w in loads.iter().flat_map(|l| &l.warnings) {
+        eprintln!("myofmu run: warning: {w}");
+    }
     let stepped = drive(&a, &mf, &motion, loads.as_ref())?;
     let name = a.name.clone().unwrap_or_else(|| {
         a.coordinates

@@ -156,19 +156,19 @@ fn contact_columns(
         .collect();
     let n = rows.len();
     let first = rows[0].len();
-    for i in 0..n {
+    let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    let dt = |j: usize, k: usize| times[k] - times[j];
+    // The second difference at an interior row m, of component k.
+    let acc = |m: usize, k: usize| {
+        (at[m + 1][k] - 2.0 * at[m][k] + at[m - 1][k]) / (0.5 * dt(m - 1, m + 1)).powi(2)
+    };
+    for (i, row) in rows.iter_mut().enumerate() {
         let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
-        let dt = |j: usize, k: usize| rows[k][0] - rows[j][0];
-        let mut cols = Vec::new();
-        for k in 0..4 {
+        let (a2, b2) = (a.clamp(1, n - 2), b.clamp(1, n - 2));
+        for (k, x) in at[i].iter().enumerate() {
             let v = (at[b][k] - at[a][k]) / dt(a, b);
-            let (a2, b2) = (a.max(1).min(n - 2), b.max(1).min(n - 2));
-            let acc = |m: usize| {
-                (at[m + 1][k] - 2.0 * at[m][k] + at[m - 1][k]) / (0.5 * dt(m - 1, m + 1)).powi(2)
-            };
-            cols.extend([at[i][k], v, 0.5 * (acc(a2) + acc(b2))]);
+            row.extend([*x, v, 0.5 * (acc(a2, k) + acc(b2, k))]);
         }
-        rows[i].extend(cols);
     }
     let names = [
         "contact.position.x",
@@ -184,13 +184,20 @@ fn contact_columns(
         "contact.pitch_rate",
         "contact.pitch_acceleration",
     ];
+    feed(in_vr, in_col, vars, &names, first);
+}
+
+/// The inputs `names` fed from the columns that start at `first`.
+fn feed(
+    in_vr: &mut Vec<u32>,
+    in_col: &mut Vec<usize>,
+    vars: &[myofmu::fmu::interface::Variable],
+    names: &[&str],
+    first: usize,
+) {
     for (k, name) in names.iter().enumerate() {
-        in_vr.push(
-            vars.iter()
-                .find(|v| v.name == *name)
-                .expect("a contact input")
-                .vr,
-        );
+        let v = vars.iter().find(|v| v.name == *name);
+        in_vr.push(v.unwrap_or_else(|| panic!("no input {name}")).vr);
         in_col.push(first + k);
     }
 }
@@ -238,23 +245,13 @@ fn main() {
             let f = n * (1.0 + 0.3 * (2.0 * std::f64::consts::PI * t / 1.2).sin());
             r.extend([a.cos(), a.sin(), 0.0, f]);
         }
-        for (k, name) in [
+        let names = [
             "pad.normal.x",
             "pad.normal.y",
             "pad.normal.z",
             "pad.normal_force",
-        ]
-        .iter()
-        .enumerate()
-        {
-            in_vr.push(
-                vars.iter()
-                    .find(|v| v.name == *name)
-                    .expect("a pad input")
-                    .vr,
-            );
-            in_col.push(first + k);
-        }
+        ];
+        feed(&mut in_vr, &mut in_col, &vars, &names, first);
     }
     let guid = CString::new(myofmu::fmu::GUID).unwrap();
     let name = CString::new("soak").unwrap();

@@ -282,7 +282,8 @@ fn file_quirks_opensim_accepts_give_the_same_results() {
         (err, read(&dir, "q_inverse_dynamics.sto"))
     };
     let (_, plain) = run_to(&t.kinematics, "plain");
-    let cases: [(&str, fn(&mut Vec<String>)); 4] = [
+    type Edit = fn(&mut Vec<String>);
+    let cases: [(&str, Edit); 4] = [
         ("counts", |l| {
             l[2] = "datarows 2250".into();
             l[3] = "nColumns=25".into();

@@ -48,22 +48,6 @@ fn tmp_dir() -> std::path::PathBuf {
     d
 }
 
-fn serialize(f: &Fmu) -> Vec<u8> {
-    let mut s: fmi2FMUstate = std::ptr::null_mut();
-    let mut size = 0usize;
-    unsafe {
-        assert_eq!(fmi2GetFMUstate(f.c, &mut s), OK);
-        assert_eq!(fmi2SerializedFMUstateSize(f.c, s, &mut size), OK);
-        let mut buf = vec![0u8; size];
-        assert_eq!(
-            fmi2SerializeFMUstate(f.c, s, buf.as_mut_ptr() as *mut _, size),
-            OK
-        );
-        assert_eq!(fmi2FreeFMUstate(f.c, &mut s), OK);
-        buf
-    }
-}
-
 /// Finding 1. The bytes end where a page the process may not read begins: reading one byte
 /// past them is a segmentation fault, as it was for the size one byte too large.
 #[test]
@@ -73,7 +57,7 @@ fn a_serialized_state_is_read_no_further_than_its_header_says() {
     for k in 0..3 {
         f.step_with_inputs(k as f64 * H, H);
     }
-    let bytes = serialize(&f);
+    let bytes = serialized_state(&f);
     let page = 4096usize;
     let pages = bytes.len().div_ceil(page) + 1;
     unsafe {
@@ -412,7 +396,7 @@ fn the_model_parameter_and_stop_time_are_in_the_fmu_state() {
     unsafe { assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 1, 0.05), OK) };
     unsafe { assert_eq!(fmi2EnterInitializationMode(f.c), OK) };
     assert_eq!(set_strings(&f, &["model"], &[Some(&path)]), OK);
-    let bytes = serialize(&f);
+    let bytes = serialized_state(&f);
     let mut s: fmi2FMUstate = std::ptr::null_mut();
     unsafe {
         assert_eq!(fmi2GetFMUstate(f.c, &mut s), OK);

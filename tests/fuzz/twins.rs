@@ -300,20 +300,19 @@ fn refused_call(
     (s != ERROR).then(|| format!("{name} gave {s}, not fmi2Error"))
 }
 
-fn serialize(f: &Fmu) -> Vec<u8> {
-    let mut h: fmi2FMUstate = std::ptr::null_mut();
-    let mut n = 0usize;
-    unsafe {
-        assert_eq!(fmi2GetFMUstate(f.c, &mut h), OK);
-        assert_eq!(fmi2SerializedFMUstateSize(f.c, h, &mut n), OK);
-        let mut b = vec![0u8; n];
-        assert_eq!(
-            fmi2SerializeFMUstate(f.c, h, b.as_mut_ptr() as *mut _, n),
-            OK
-        );
-        fmi2FreeFMUstate(f.c, &mut h);
-        b
-    }
+/// Sets `what`; a finding (with the instance's last messages) unless OK or Warning.
+fn set_inputs(f: &Fmu, (v, x): &(Vec<u32>, Vec<f64>), what: &str) -> Option<String> {
+    let s = f.set_real(v, x);
+    (s > WARNING).then(|| {
+        let last: Vec<String> = f
+            .messages()
+            .iter()
+            .rev()
+            .take(4)
+            .map(|m| m.text.clone())
+            .collect();
+        format!("{what} gave {s}: {last:?}")
+    })
 }
 
 /// One sequence: twins of one configuration over `steps` steps. A finding, if any.
@@ -364,7 +363,7 @@ fn sequence(rng: &mut Rng, models: &Models, steps: usize, n_steps: &mut usize) -
     }
     let sizes = [1e-4, 1e-3, 5e-3, 1e-2, 2e-2];
     let mut t = 0.0;
-    let mut bytes = serialize(&a);
+    let mut bytes = serialized_state(&a);
     for k in 0..steps {
         let h = *rng.pick(&sizes);
         let good = inputs(&cfg, &mut tg, t, pad);
@@ -379,17 +378,8 @@ fn sequence(rng: &mut Rng, models: &Models, steps: usize, n_steps: &mut usize) -
                 }
                 1 => {
                     let decoy = inputs(&cfg, &mut tg, t + rng.range(0.1, 1.0), pad);
-                    let s = a.set_real(&decoy.0, &decoy.1);
-                    if s > WARNING {
-                        return Some(format!(
-                            "{cfg:?}, step {k}: other inputs gave {s}: {:?}",
-                            a.messages()
-                                .iter()
-                                .rev()
-                                .take(4)
-                                .map(|m| m.text.clone())
-                                .collect::<Vec<_>>()
-                        ));
+                    if let Some(f) = set_inputs(&a, &decoy, "other inputs") {
+                        return Some(format!("{cfg:?}, step {k}: {f}"));
                     }
                     let _ = outputs(&a);
                 }
@@ -398,20 +388,11 @@ fn sequence(rng: &mut Rng, models: &Models, steps: usize, n_steps: &mut usize) -
                         return Some(format!("{cfg:?}, step {k}: {f}"));
                     }
                 }
-                _ => bytes = serialize(&a),
+                _ => bytes = serialized_state(&a),
             }
         }
-        let s = a.set_real(&good.0, &good.1);
-        if s > WARNING {
-            return Some(format!(
-                "{cfg:?}, step {k}: the step's inputs gave {s}: {:?}",
-                a.messages()
-                    .iter()
-                    .rev()
-                    .take(4)
-                    .map(|m| m.text.clone())
-                    .collect::<Vec<_>>()
-            ));
+        if let Some(f) = set_inputs(&a, &good, "the step's inputs") {
+            return Some(format!("{cfg:?}, step {k}: {f}"));
         }
         if rng.chance(0.3) {
             let _ = outputs(&a);

@@ -331,3 +331,20 @@ pub fn cdylib() -> std::path::PathBuf {
         .find(|p| p.exists())
         .unwrap_or_else(|| panic!("libmyofmu.so not found in or above {}", deps.display()))
 }
+
+/// The serialized bytes of a state of `f` taken now (asserts fmi2OK throughout).
+pub fn serialized_state(f: &Fmu) -> Vec<u8> {
+    let mut s: fmi2FMUstate = std::ptr::null_mut();
+    let mut size = 0usize;
+    unsafe {
+        assert_eq!(fmi2GetFMUstate(f.c, &mut s), OK);
+        assert_eq!(fmi2SerializedFMUstateSize(f.c, s, &mut size), OK);
+        let mut buf = vec![0u8; size];
+        assert_eq!(
+            fmi2SerializeFMUstate(f.c, s, buf.as_mut_ptr() as *mut _, size),
+            OK
+        );
+        assert_eq!(fmi2FreeFMUstate(f.c, &mut s), OK);
+        buf
+    }
+}

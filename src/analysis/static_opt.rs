@@ -409,7 +409,7 @@ impl StaticOptimization {
             &self.lower[..n],
             &self.upper[..n],
         );
-        let status = if crit == Criterion::MinMax {
+        let mut status = if crit == Criterion::MinMax {
             // The level, then the least-squares forces within its caps (min t + ε Σ x², ε
             // tiny: t* first, then the tie-break; every variable weighs alike, as in the
             // Clarabel form it is tested against).
@@ -491,40 +491,59 @@ impl StaticOptimization {
                     .set_settings(budget)
                     .expect("the settings it had");
             }
-            if status == Status::MaxIterations {
-                // Still not: a pad variable inside its box whose column (the normal force
-                // times the foot's Jacobian, 10^4 N m) is priced at PAD_PRICE puts curvatures
-                // 10^14 apart into the dual, where Newton's steps stall. The referee solves
-                // it, scaled (Clarabel, interior point: 10-20 iterations). This path allocates;
-                // the twin fuzzing met it on 12 of 7000 steps, all of far-off demands.
-                let r = reference::solve_scaled_reference(&prob, weights, power.unwrap_or(2.0));
-                if r.status.is_solved() {
-                    self.solver.adopt(&prob, &r.x, &r.lambda);
-                    self.iterations += r.iterations;
-                    status = Status::Solved;
-                }
-            }
-            if status == Status::MaxIterations {
-                // Neither: the step still has an answer, the one an infeasible demand gets,
-                // said as such (`degraded`): every muscle and the pad where it costs least,
-                // the reserves carrying the moments exactly. The fuzzing met this on a few
-                // steps in 10^4 of demands of 8e4 N m, far beyond any leg.
-                let mut x: Vec<f64> = (0..n)
-                    .map(|j| 0.0f64.clamp(self.lower[j], self.upper[j]))
-                    .collect();
-                for c in 0..m {
-                    let pushed: f64 = (0..n)
-                        .filter(|&j| !(nm..nm + m).contains(&j))
-                        .map(|j| self.a[j * m + c] * x[j])
-                        .sum();
-                    x[nm + c] = (self.b[c] - pushed) / settings.reserve_torque;
-                }
-                self.solver.adopt(&prob, &x, &vec![0.0; m]);
-                self.degraded = true;
-                status = Status::Solved;
-            }
             status
         };
+        if status == Status::MaxIterations
+            && (crit != Criterion::MinMax || self.minmax_info.status.is_solved())
+        {
+            // Still not: a pad variable inside its box whose column (the normal force times
+            // the foot's Jacobian, 10^4 N m) is priced at PAD_PRICE puts curvatures 10^14
+            // apart into the dual, where Newton's steps stall. The referee solves the same
+            // problem (criterion 4: the last capped one), scaled (Clarabel, interior point:
+            // 10-20 iterations). This path allocates; the twin fuzzing met it on about 12 of
+            // 7000 steps, all of far-off demands.
+            let (lo, hi, w, power) = if crit == Criterion::MinMax {
+                (
+                    &self.minmax_lower[..n],
+                    &self.minmax_upper[..n],
+                    &self.unit[..n],
+                    2.0,
+                )
+            } else {
+                let p = if on_act {
+                    settings.activation_exponent
+                } else {
+                    2.0
+                };
+                (&self.lower[..n], &self.upper[..n], &self.weights[..n], p)
+            };
+            let p = Problem::new(m, n, &self.a[..m * n], &self.b, lo, hi);
+            let r = reference::solve_scaled_reference(&p, w, power);
+            if r.status.is_solved() {
+                self.solver.adopt(&p, &r.x, &r.lambda);
+                self.iterations += r.iterations;
+                status = Status::Solved;
+            }
+        }
+        if status == Status::MaxIterations {
+            // Neither: the step still has an answer, the one an infeasible demand gets, said
+            // as such (`degraded`): every muscle and the pad where it costs least, the
+            // reserves carrying the moments exactly. The fuzzing met this on a few steps in
+            // 10^4 of demands of 8e4 N m, far beyond any leg.
+            let mut x: Vec<f64> = (0..n)
+                .map(|j| 0.0f64.clamp(self.lower[j], self.upper[j]))
+                .collect();
+            for c in 0..m {
+                let pushed: f64 = (0..n)
+                    .filter(|&j| !(nm..nm + m).contains(&j))
+                    .map(|j| self.a[j * m + c] * x[j])
+                    .sum();
+                x[nm + c] = (self.b[c] - pushed) / settings.reserve_torque;
+            }
+            self.solver.adopt(&prob, &x, &vec![0.0; m]);
+            self.degraded = true;
+            status = Status::Solved;
+        }
         let x = self.solver.x();
         self.status = status;
         if !status.is_solved() {

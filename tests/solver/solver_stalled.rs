@@ -1,6 +1,7 @@
 //! Static optimisations the dual Newton kernel stalls on, as the twin fuzzing met them (a pad
 //! pressed at 5e4-1e5 N with far-off inputs: columns 10^5 times apart, right-hand sides of
-//! 8e4 N m), saved from the FMU in `stalled/`. The static optimisation hands them to
+//! 8e4 N m; and criterion 4's capped least-squares problem of a pad step, every weight 1,
+//! after its three tries), saved from the FMU in `stalled/`. The static optimisation hands them to
 //! `solve_scaled_reference`; its answer is checked here against the problem's own optimality
 //! conditions, not against another solver's, at an interior point's accuracy: a variable
 //! within 1e-7 of its box's width from a bound counts as on it, and stationarity holds to
@@ -58,7 +59,11 @@ fn load(name: &str) -> Saved {
 
 #[test]
 fn stalled_pad_problems_are_solved_to_their_optimality_conditions() {
-    for name in ["pad_criterion3.json", "pad_criterion6.json"] {
+    for name in [
+        "pad_criterion3.json",
+        "pad_criterion6.json",
+        "capped_criterion4.json",
+    ] {
         let s = load(name);
         let prob = Problem::new(s.m, s.n, &s.a, &s.b, &s.lower, &s.upper);
         // What the kernel and the plain referee make of it (printed: they are why the

@@ -467,12 +467,7 @@ impl LegApp {
                 Status::Ok
             };
         }
-        if let Err(e) = self.leg.check(&self.st.inputs, &self.st.params) {
-            log.error(format_args!("{}: {e}", log.call()));
-            return Status::Refused;
-        }
         let st = &mut self.st;
-        st.eval_time = st.time;
         let report = match self.leg.evaluate(
             st.time,
             &st.inputs,
@@ -483,9 +478,14 @@ impl LegApp {
             Ok(r) => r,
             Err(e) => {
                 log.error(format_args!("{}: {e}", log.call()));
-                return Status::Error;
+                // Refused before anything was evaluated: the instance is as it was.
+                return match e {
+                    crate::leg::StepError::Input { .. } => Status::Refused,
+                    _ => Status::Error,
+                };
             }
         };
+        st.eval_time = st.time;
         st.dirty = false;
         st.eval_warned = !report.is_clean();
         let mut status = Status::Ok;
@@ -666,28 +666,15 @@ impl Slave for LegApp {
             let Some(v) = self.var(r, Type::Real, log) else {
                 return Status::Refused;
             };
-            if v.causality == Causality::Output {
-                log.error(format_args!(
-                    "fmi2SetReal: {} is an output, it cannot be set",
-                    v.name
-                ));
+            if !may_set("fmi2SetReal", v, phase, log) {
                 return Status::Refused;
             }
-            if v.causality == Causality::Parameter {
-                if phase == Phase::Stepping {
-                    log.error(format_args!(
-                        "fmi2SetReal: {} is a fixed parameter: set it before fmi2ExitInitializationMode",
-                        v.name
-                    ));
-                    return Status::Refused;
-                }
-                if !(v.min..=v.max).contains(&x) {
-                    log.error(format_args!(
-                        "fmi2SetReal: {} = {x} refused: allowed {}..={}",
-                        v.name, v.min, v.max
-                    ));
-                    return Status::Refused;
-                }
+            if v.causality == Causality::Parameter && !(v.min..=v.max).contains(&x) {
+                log.error(format_args!(
+                    "fmi2SetReal: {} = {x} refused: allowed {}..={}",
+                    v.name, v.min, v.max
+                ));
+                return Status::Refused;
             }
             if !x.is_finite() {
                 log.error(format_args!(
@@ -767,11 +754,7 @@ impl Slave for LegApp {
             let Some(v) = self.var(r, Type::Integer, log) else {
                 return Status::Refused;
             };
-            if phase == Phase::Stepping {
-                log.error(format_args!(
-                    "fmi2SetInteger: {} is a fixed parameter: set it before fmi2ExitInitializationMode",
-                    v.name
-                ));
+            if !may_set("fmi2SetInteger", v, phase, log) {
                 return Status::Refused;
             }
             if !(v.min..=v.max).contains(&(x as f64)) {
@@ -833,10 +816,7 @@ impl Slave for LegApp {
             return Status::Ok;
         };
         if let Some(v) = self.var(r, Type::Boolean, log) {
-            log.error(format_args!(
-                "fmi2SetBoolean: {} is an output, it cannot be set",
-                v.name
-            ));
+            may_set("fmi2SetBoolean", v, Phase::Initialization, log);
         }
         Status::Refused
     }
@@ -858,18 +838,7 @@ impl Slave for LegApp {
             let Some(var) = self.var(r, Type::String, log) else {
                 return Status::Refused;
             };
-            if var.causality == Causality::Output {
-                log.error(format_args!(
-                    "fmi2SetString: {} is an output, it cannot be set",
-                    var.name
-                ));
-                return Status::Refused;
-            }
-            if phase == Phase::Stepping {
-                log.error(format_args!(
-                    "fmi2SetString: {} is a fixed parameter: set it before fmi2ExitInitializationMode",
-                    var.name
-                ));
+            if !may_set("fmi2SetString", var, phase, log) {
                 return Status::Refused;
             }
             if v.to_str().is_err() {
@@ -953,6 +922,20 @@ impl Slave for LegApp {
         *into = s;
         Ok(())
     }
+}
+
+/// Whether `func` may set `v` in `phase`: not an output, and a parameter only before the end
+/// of initialization (inputs at any time). Logs why not.
+fn may_set(func: &str, v: &Variable, phase: Phase, log: &Logger) -> bool {
+    let why = match (v.causality, phase) {
+        (Causality::Output, _) => "is an output, it cannot be set",
+        (Causality::Parameter, Phase::Stepping) => {
+            "is a fixed parameter: set it before fmi2ExitInitializationMode"
+        }
+        _ => return true,
+    };
+    log.error(format_args!("{func}: {} {why}", v.name));
+    false
 }
 
 /// The first difference between the variables of this FMU and those model data would have:

@@ -402,6 +402,9 @@ pub enum StepError {
     Fatigue { time: f64, error: FatigueError },
     /// `MotionInput::FootContact` on a model without the coordinates or body it needs.
     FootContact { time: f64, reason: String },
+    /// The inputs or parameters ask what the leg cannot do as asked ([`Leg::check`]);
+    /// nothing was evaluated.
+    Input { reason: String },
 }
 
 impl std::fmt::Display for StepError {
@@ -418,6 +421,7 @@ impl std::fmt::Display for StepError {
             ),
             StepError::Fatigue { time, error } => write!(f, "at time {time}: {error}"),
             StepError::FootContact { time, reason } => write!(f, "at time {time}: {reason}"),
+            StepError::Input { reason } => f.write_str(reason),
         }
     }
 }
@@ -470,6 +474,9 @@ pub struct Leg {
     qd: Vec<f64>,
     qdd: Vec<f64>,
     fatigue_scratch: Vec<f64>,
+    /// The solvers hold the warm starts of the memory last committed or restored: the next
+    /// evaluation need not copy them back (one evaluation per step, the usual case).
+    warm_is_committed: bool,
 }
 
 impl Leg {
@@ -497,6 +504,8 @@ impl Leg {
             qd: vec![0.0; nc],
             qdd: vec![0.0; nc],
             fatigue_scratch: vec![0.0; nm],
+            // A fresh leg's solvers and a fresh memory hold no warm starts alike.
+            warm_is_committed: true,
             fatigue,
             model,
         })
@@ -658,6 +667,8 @@ impl Leg {
         self.so.reset();
         self.cws.reset_bases();
         self.fatigue.reset();
+        // The next evaluation takes its warm starts from the (fresh) memory it is given.
+        self.warm_is_committed = false;
     }
 
     /// Copies the solvers' warm starts into `memory` at the end of a committed step: the
@@ -679,6 +690,7 @@ impl Leg {
     /// inputs alone: not on an evaluation before it in the same step (outputs read between two
     /// changes of the inputs), nor on one that failed half-way.
     fn resume(&mut self, memory: &Memory) {
+        self.warm_is_committed = true;
         self.cws.set_bases(&memory.cap_bases);
         if !memory.so_warm || self.so.set_warm_start(&memory.so_lambda).is_err() {
             self.so.reset();
@@ -727,7 +739,10 @@ impl Leg {
     }
 
     /// The outputs of instant `time` from `inputs`, with what the previous step left in
-    /// `memory` (its activations; the multipliers and the drive are updated in it).
+    /// `memory` (its activations; the multipliers and the drive are updated in it). `memory`
+    /// is the one this leg last committed into, or was restored from ([`Leg::restore`]):
+    /// the solvers start from its warm starts, and skip copying them when they still hold
+    /// them.
     /// Allocates nothing.
     pub fn evaluate(
         &mut self,
@@ -737,8 +752,13 @@ impl Leg {
         memory: &mut Memory,
         out: &mut Outputs,
     ) -> Result<Report, StepError> {
+        self.check(inputs, params)
+            .map_err(|reason| StepError::Input { reason })?;
         let mut report = Report::default();
-        self.resume(memory);
+        if !self.warm_is_committed {
+            self.resume(memory);
+        }
+        self.warm_is_committed = false;
         self.motion(time, inputs, params, memory, out, &mut report)?;
         self.load = inputs.load;
         // The foot-contact solve leaves the kinematics of its solution in the workspace,
@@ -784,8 +804,9 @@ impl Leg {
     }
 
     /// Whether `inputs` and `params` ask something this leg can do as asked, before an
-    /// evaluation: a direction of length zero would drop the force it carries (the pad's
-    /// normal push, the seat's support) without a word. The message names the input.
+    /// evaluation ([`Leg::evaluate`] refuses them with [`StepError::Input`]): a direction of
+    /// length zero would drop the force it carries (the pad's normal push, the seat's
+    /// support) without a word. The message names the input.
     pub fn check(&self, inputs: &Inputs, params: &Params) -> Result<(), String> {
         let zero = |v: &[f64; 3]| v.iter().all(|x| *x == 0.0);
         let pad = &inputs.pad;
@@ -851,6 +872,7 @@ impl Leg {
         memory.carry.time = Some(time);
         memory.last = Flags::of(out);
         self.save(memory);
+        self.warm_is_committed = true;
         if self.fatigue.model() != FatigueModel::None {
             self.fatigue
                 .advance(h, &memory.drive, &mut self.fatigue_scratch)

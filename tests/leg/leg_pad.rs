@@ -428,3 +428,32 @@ fn every_criterion_solves_up_to_the_largest_normal_force() {
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+/// The pipeline itself refuses a pad pressed along no direction (so every caller, the FMU and
+/// `myofmu run` alike, hears of it), before it evaluates anything.
+#[test]
+fn a_zero_pad_normal_with_a_force_is_refused_by_the_pipeline() {
+    let mut l = leg();
+    let mut inputs = pressing(&l, 150.0, 0.6);
+    inputs.pad.normal = [0.0; 3];
+    let mut params = l.params();
+    params.foot_load = FootLoad::Chosen;
+    l.configure(&params);
+    let (mut mem, mut out) = (l.memory(), l.outputs());
+    let (mem0, out0) = (mem.clone(), out.clone());
+    match l.evaluate(0.0, &inputs, &params, &mut mem, &mut out) {
+        Err(myofmu::leg::StepError::Input { reason }) => {
+            assert!(reason.contains("pad.normal"), "{reason}")
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(
+        (mem, out),
+        (mem0, out0),
+        "a refusal changed the memory or the outputs"
+    );
+    inputs.pad.normal_force = 0.0;
+    assert!(l
+        .evaluate(0.0, &inputs, &params, &mut l.memory(), &mut l.outputs())
+        .is_ok());
+}

@@ -524,3 +524,17 @@ fn a_model_with_other_muscle_names_runs_with_fatigue() {
     assert!(c.index("per_tert_r").is_none() && c.index("soleus_r").is_some());
     assert_eq!(c.labels.len() + 1, b.labels.len());
 }
+
+#[test]
+fn help_prints_the_usage_and_succeeds() {
+    let out = Command::new(env!("CARGO_BIN_EXE_myofmu"))
+        .args(["run", "--help"])
+        .output()
+        .expect("the myofmu binary runs");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    assert!(
+        text.contains("myofmu run <model.osim|model.json>"),
+        "{text}"
+    );
+}

@@ -206,6 +206,11 @@ fn storage(name: &str, labels: Vec<String>) -> Storage {
 }
 
 pub fn run(args: &[String]) -> Result<(), String> {
+    // Asked for, the usage is an answer, not an error (an FMU parameter is never "help").
+    if args.iter().any(|a| a == "--help" || a == "-h") {
+        println!("usage:\n{USAGE}");
+        return Ok(());
+    }
     let a = parse_args(args).map_err(|e| format!("{e}\nusage:\n{USAGE}"))?;
     let mf = model_file(&a.model, &a.side)?;
     let model = &mf.model;

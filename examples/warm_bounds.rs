@@ -12,7 +12,7 @@
 //! residual to 1e-12 F0). With the velocity shared by OpenSim's stiffness rule the fiber
 //! length and velocity can agree at more than one fiber length, and which one OpenSim's solve
 //! reaches depends on where it starts: that is why the FMU starts every bound cold
-//! (docs/profile.md).
+//! (docs/reports/2026-12-17-profile.md).
 
 use myofmu::model::{ExternalLoad, Model, Workspace};
 use myofmu::muscle::{EquilibriumStatus, FiberVelocity, Thelen};

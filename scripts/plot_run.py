@@ -2,9 +2,9 @@
 """The figure of a `myofmu run`, from its .sto files (beside OpenSim's results when ../shared
 has them).
 
-The command line of myofmu_tools.plot_run (`--help`); the package is installed by scripts/setup.sh.
+The command line of myofmu_tools.plots.run (`--help`); the package is installed by scripts/setup.sh.
 """
-from myofmu_tools.plot_run import main
+from myofmu_tools.plots.run import main
 
 if __name__ == "__main__":
     raise SystemExit(main())

@@ -10,8 +10,8 @@ FMUs:
   ``left_fmu``      the left-leg FMU (``data/gait2392_l.json``) of the main job, built with
                     ``CARGO_TARGET_DIR=target/left`` (scripts/test.sh builds it first), or
                     $MYOFMU_LEFT_FMU.
-  ``pedal_fmu``     the PythonFMU spring pedal (myofmu_tools.pedal_slave), built into a temp folder;
-  ``dynamic_pedal_fmu`` the pedal with its own dynamics (myofmu_tools.dynamic_pedal_slave).
+  ``pedal_fmu``     the PythonFMU spring pedal (myofmu_tools.pedal.spring_slave), built into a temp folder;
+  ``dynamic_pedal_fmu`` the pedal with its own dynamics (myofmu_tools.pedal.dynamic_slave).
 Both Rust FMUs are copied into the session's temp folder first, so a later build does not
 change an FMU under a running test.
 
@@ -32,8 +32,8 @@ from pathlib import Path
 import pytest
 
 import myofmu_tools
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools.build_pedal import build_dynamic_pedal_fmu, build_pedal_fmu
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.pedal.build import build_dynamic_pedal_fmu, build_pedal_fmu
 from myofmu_tools.paths import DEFAULT_FMU, LEFT_FMU, LEFT_MODEL, LEFT_TARGET, REFERENCE
 
 ROOT = Path(__file__).resolve().parents[2]

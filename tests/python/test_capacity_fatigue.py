@@ -6,7 +6,7 @@ import sys
 
 import numpy as np
 
-from myofmu_tools.fmu_runner import LegFMU
+from myofmu_tools.fmu.runner import LegFMU
 from conftest import ROOT
 
 SCRIPT = ROOT / "scripts" / "capacity_fmu.py"

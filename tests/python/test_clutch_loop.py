@@ -1,4 +1,4 @@
-"""The main job (myofmu_tools.clutch_loop): the left leg presses the dynamic clutch pedal.
+"""The main job (myofmu_tools.pedal.clutch_loop): the left leg presses the dynamic clutch pedal.
 
 * The left-leg FMU (data/gait2392_l.json) has the OpenSim names of a left leg and passes
   fmpy's validation.
@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from myofmu_tools import clutch_loop as job
-from myofmu_tools import pedal_loop as pl
-from myofmu_tools.fmu_runner import LegFMU
+from myofmu_tools.pedal import clutch_loop as job
+from myofmu_tools.pedal import loop as pl
+from myofmu_tools.fmu.runner import LegFMU
 
 
 def test_the_left_fmu_is_a_left_leg(left_fmu):

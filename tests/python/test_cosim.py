@@ -1,6 +1,6 @@
 """libcosimpy and an fmpy master loop couple myofmu with a second FMU: a PythonFMU spring pedal.
 
-The pedal (myofmu_tools.pedal_slave) gives only what a pedal knows (its pad's contact point and
+The pedal (myofmu_tools.pedal.spring_slave) gives only what a pedal knows (its pad's contact point and
 pitch with their rates, its spring force); the leg (motion_input = 1, thigh on a seat) solves
 its posture; the leg's hip, knee and ankle torques and speeds go back to the pedal, which
 integrates the joint work. 2 s: press 1 s, release 1 s.
@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools.cosim_clutch import leg_start_values, pedal_outputs, run_cosim
-from myofmu_tools.fmu_runner import LegFMU, run_table
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.pedal.cosim import leg_start_values, pedal_outputs, run_cosim
+from myofmu_tools.fmu.runner import LegFMU, run_table
 
 DT = 0.002
 

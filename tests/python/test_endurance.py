@@ -1,6 +1,6 @@
 """Endurance times of sustained isometric holds against the literature (issue 30, point 2).
 
-A reduced form of scripts/endurance.py (myofmu_tools.endurance: capacity_mode 0, exertion 1
+A reduced form of scripts/endurance.py (myofmu_tools.experiments.endurance: capacity_mode 0, exertion 1
 at the intensity f; ET = the first time the fatigued maximal torque falls below f times the
 fresh one): knee extension at 20, 40, 60 and 80 %, ankle plantarflexion at 30 and 50 %, hip
 flexion at 50 %, fatigue_model 2, plus the checks that make the comparisons able to fail.
@@ -36,8 +36,7 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
-from myofmu_tools import endurance as en
-
+from myofmu_tools.experiments import endurance as en
 # Frey-Law & Avin (2010), Table 2: (b0, b1), ET = b0 f^b1 s, f a fraction of MVC.
 FREY_LAW_AVIN_2010 = {"knee": (19.38, -1.88), "ankle": (34.71, -2.06), "pooled": (21.92, -1.98)}
 # Frey-Law, Looft & Heitsman (2012), Table 1: (F, R) in 1/s.

@@ -9,8 +9,8 @@ flag and finite outputs (the one warning per transition: tests/fmi/fmi_foot_cont
 import numpy as np
 import pytest
 
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools.fmu_runner import LegFMU
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.fmu.runner import LegFMU
 from conftest import reference
 
 FOOT_POINT = (0.16, -0.02, 0.0)

@@ -9,9 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from myofmu_tools import kick as kk
-
-
+from myofmu_tools.experiments import kick as kk
 @pytest.fixture(scope="module")
 def three(fmu_path):
     return kk.run(fmu_path, 3)

@@ -13,7 +13,7 @@ and 0.02 activation, reaction forces within 2 % of each joint's peak.
 import numpy as np
 import pytest
 
-from myofmu_tools.opensim_run import (KINEMATICS, LOADS, SUBJECT_OSIM, lock_coordinates,
+from myofmu_tools.opensim.run import (KINEMATICS, LOADS, SUBJECT_OSIM, lock_coordinates,
                                       myofmu_run, opensim_tools)
 from myofmu_tools.tables import read_sto
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from myofmu_tools.fmu_runner import LegFMU, trial_inputs
+from myofmu_tools.fmu.runner import LegFMU, trial_inputs
 from conftest import reference
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -1,10 +1,10 @@
-"""The bundled clutch-pedal motion (myofmu_tools.clutch_motion): geometry, derivatives, load."""
+"""The bundled clutch-pedal motion (myofmu_tools.pedal.clutch_motion): geometry, derivatives, load."""
 import math
 
 import numpy as np
 import pytest
 
-from myofmu_tools import clutch_motion as cm
+from myofmu_tools.pedal import clutch_motion as cm
 from conftest import reference
 
 

@@ -3,7 +3,7 @@ against OpenSim's InverseDynamicsTool run now on the same files."""
 import numpy as np
 import pytest
 
-from myofmu_tools.opensim_run import SUBJECT_OSIM, myofmu_run, opensim_inverse_dynamics, trial_args
+from myofmu_tools.opensim.run import SUBJECT_OSIM, myofmu_run, opensim_inverse_dynamics, trial_args
 from myofmu_tools.tables import read_sto
 
 from conftest import reference

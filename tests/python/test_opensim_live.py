@@ -10,9 +10,9 @@
 import numpy as np
 import pytest
 
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools.fmu_runner import LegFMU, run_table, trial_inputs
-from myofmu_tools.opensim_tools import OsimLeg
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.fmu.runner import LegFMU, run_table, trial_inputs
+from myofmu_tools.opensim.tools import OsimLeg
 from myofmu_tools.tables import read_sto
 from conftest import reference
 

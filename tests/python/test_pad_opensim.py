@@ -34,9 +34,9 @@ import math
 import numpy as np
 import pytest
 
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools.fmu_runner import LegFMU
-from myofmu_tools.opensim_tools import right_leg_muscles
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.fmu.runner import LegFMU
+from myofmu_tools.opensim.tools import right_leg_muscles
 from conftest import reference
 
 osim = pytest.importorskip("opensim", reason="opensim==4.6 (optional) is not installed")

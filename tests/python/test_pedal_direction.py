@@ -1,4 +1,4 @@
-"""The two criteria of the pedal-force study over the clutch travel (myofmu_tools.pedal_direction).
+"""The two criteria of the pedal-force study over the clutch travel (myofmu_tools.experiments.pedal_direction).
 
 Each criterion is checked against the other's choice, which it must never lose to: the
 minimal-joint-torque force (foot_load 2) leaves the smaller sum of squared joint torques, the
@@ -10,10 +10,8 @@ face |t_sag| = mu / sqrt 2 N the FMU used before).
 import numpy as np
 import pytest
 
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools import pedal_direction as pd
-
-
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.experiments import pedal_direction as pd
 @pytest.fixture(scope="module")
 def study(fmu_path):
     return pd.run(fmu_path, positions=6, forces=(50.0, 400.0))

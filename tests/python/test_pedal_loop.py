@@ -1,7 +1,7 @@
 """The closed loop of issue 13 part 4: the leg pushes a pedal with its own dynamics, the pedal
 moves, the leg follows through its task-space input.
 
-The pedal is myofmu_tools.dynamic_pedal_slave (mass, progressive spring, damping, stops); the
+The pedal is myofmu_tools.pedal.dynamic_slave (mass, progressive spring, damping, stops); the
 leg runs motion_input = 1 and foot_load = 1 with the driver's demand N(t) as the scenario. In
 an fmpy Gauss-Seidel loop and in libcosim (its own process: see pedal_loop.main):
 
@@ -17,9 +17,9 @@ import sys
 import numpy as np
 import pytest
 
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools import pedal_loop as pl
-from myofmu_tools.pedal_dynamics import Pedal, PedalParameters
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.pedal import loop as pl
+from myofmu_tools.pedal.dynamics import Pedal, PedalParameters
 
 DEMAND = pl.Demand(presses=1, press=0.6, hold=0.8, release=0.6, rest=0.6)
 
@@ -121,7 +121,7 @@ def test_other_step_sizes_keep_the_balance_and_the_contact(fmu_path, dynamic_ped
 
 def test_libcosim_runs_the_same_loop(fmu_path, dynamic_pedal_fmu, tmp_path, loop):
     out = tmp_path / "libcosim.npz"
-    r = subprocess.run([sys.executable, "-m", "myofmu_tools.pedal_loop", "--fmu", str(fmu_path),
+    r = subprocess.run([sys.executable, "-m", "myofmu_tools.pedal.loop", "--fmu", str(fmu_path),
                         "--pedal", str(dynamic_pedal_fmu), "--master", "libcosim",
                         "--hold", str(DEMAND.hold), "--rest", str(DEMAND.rest),
                         "--out", str(out)], capture_output=True, text=True, timeout=600)

@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from myofmu_tools import pedalling as pd
+from myofmu_tools.experiments import pedalling as pd
 from myofmu_tools.tables import write_csv
 
 STEPS = 72   # per crank cycle (5 degrees)
@@ -145,7 +145,7 @@ def test_the_bundled_kautz_profiles_are_a_pedal_frame_downstroke():
 
 
 def test_the_kautz_converter_averages_each_group(tmp_path):
-    from myofmu_tools import kautz1991
+    from myofmu_tools.experiments import kautz1991
     rng = np.random.default_rng(3)
     rows = []
     for g in (0, 0, 1, 1, 1):

@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools.fmu_runner import LegFMU, run_table
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.fmu.runner import LegFMU, run_table
 
 JOINTS = ["hip_flexion_r", "knee_angle_r", "ankle_angle_r"]
 

@@ -6,8 +6,8 @@ import sys
 import numpy as np
 import pytest
 
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools.fmu_runner import trial_inputs
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.fmu.runner import trial_inputs
 from myofmu_tools.tables import read_csv_table
 from conftest import ROOT, reference
 

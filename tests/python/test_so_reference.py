@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from myofmu_tools.fmu_runner import LegFMU, trial_inputs
+from myofmu_tools.fmu.runner import LegFMU, trial_inputs
 from myofmu_tools.tables import read_sto
 from conftest import reference
 

@@ -12,7 +12,7 @@ import pytest
 
 pytest.importorskip("distributed")
 
-from myofmu_tools import sweep as sw  # noqa: E402
+from myofmu_tools.experiments import sweep as sw  # noqa: E402
 
 
 @pytest.fixture(scope="module")

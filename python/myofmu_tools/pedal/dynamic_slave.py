@@ -1,8 +1,8 @@
 """The clutch pedal with its own dynamics as a PythonFMU co-simulation slave (the closed loop).
 
-myofmu_tools.build_pedal builds it (``build_dynamic_pedal_fmu``): this file becomes the FMU's
-slave module DynamicPedal.py, with myofmu_tools/{__init__,clutch_motion,pedal_dynamics,
-slave_variables}.py packed beside it. The dynamics are :mod:`myofmu_tools.pedal_dynamics`.
+myofmu_tools.pedal.build builds it (``build_dynamic_pedal_fmu``): this file becomes the FMU's
+slave module DynamicPedal.py, with the package files of build.PACKED (myofmu_tools/__init__.py,
+pedal/{__init__,clutch_motion,dynamics,slave_variables}.py) packed beside it. The dynamics are :mod:`myofmu_tools.pedal.dynamics`.
 
   input    foot.applied_force.{x,y,z}   the force of the foot on the pad (ground, N): the leg's
                                         output under foot_load = 1 or 2
@@ -24,9 +24,9 @@ import math
 
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
 
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools.slave_variables import register_inputs, register_outputs
-from myofmu_tools.pedal_dynamics import Pedal, PedalParameters, PedalState
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.pedal.slave_variables import register_inputs, register_outputs
+from myofmu_tools.pedal.dynamics import Pedal, PedalParameters, PedalState
 
 PARAMETERS = ("mass", "preload", "stiffness", "stiffness3", "damping", "travel",
               "stop_stiffness", "stop_damping")

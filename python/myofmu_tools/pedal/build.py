@@ -1,8 +1,8 @@
 """Build the pedal FMUs with PythonFMU: the kinematic spring pedal (ClutchPedal.fmu, the slave
-myofmu_tools.pedal_slave) and the pedal with its own dynamics (DynamicPedal.fmu, the slave
-myofmu_tools.dynamic_pedal_slave, which can get and set its FMU state).
+myofmu_tools.pedal.spring_slave) and the pedal with its own dynamics (DynamicPedal.fmu, the slave
+myofmu_tools.pedal.dynamic_slave, which can get and set its FMU state).
 
-    .venv/bin/python -m myofmu_tools.build_pedal [DEST_DIR]      (default: target/pedal_fmu)
+    .venv/bin/python -m myofmu_tools.pedal.build [DEST_DIR]      (default: target/pedal_fmu)
 
 The FMU runs its Python code in the Python of the process that loads it (fmpy, libcosimpy),
 which must have numpy. Importable as ``build_pedal_fmu(dest) -> Path`` and
@@ -17,9 +17,12 @@ from pathlib import Path
 
 from myofmu_tools.paths import ROOT
 
-PACKAGE = Path(__file__).resolve().parent
-# What the slave module needs of the package, packed into the FMU's resources.
-PACKED = ("__init__.py", "clutch_motion.py", "pedal_dynamics.py", "slave_variables.py")
+HERE = Path(__file__).resolve().parent
+PACKAGE = HERE.parent
+# What the slave module needs of the package, packed into the FMU's resources (paths in the
+# package; the two __init__.py import nothing).
+PACKED = ("__init__.py", "pedal/__init__.py", "pedal/clutch_motion.py", "pedal/dynamics.py",
+          "pedal/slave_variables.py")
 
 
 def _build(slave: str, model: str, dest, **options) -> Path:
@@ -35,10 +38,10 @@ def _build(slave: str, model: str, dest, **options) -> Path:
     dest.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="pedal-fmu-") as tmp:
         src = Path(tmp) / f"{model}.py"
-        shutil.copy(PACKAGE / slave, src)
+        shutil.copy(HERE / slave, src)
         pkg = Path(tmp) / "myofmu_tools"
-        pkg.mkdir()
         for name in PACKED:
+            (pkg / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy(PACKAGE / name, pkg / name)
         fmu = FmuBuilder.build_FMU(src, dest=dest, project_files=[pkg], **options)
     return Path(fmu)
@@ -46,12 +49,12 @@ def _build(slave: str, model: str, dest, **options) -> Path:
 
 def build_pedal_fmu(dest) -> Path:
     """Build ClutchPedal.fmu (the kinematic spring pedal) into ``dest``; return its path."""
-    return _build("pedal_slave.py", "ClutchPedal", dest)
+    return _build("spring_slave.py", "ClutchPedal", dest)
 
 
 def build_dynamic_pedal_fmu(dest) -> Path:
     """Build DynamicPedal.fmu (mass, progressive spring, damping, stops) into ``dest``."""
-    return _build("dynamic_pedal_slave.py", "DynamicPedal", dest, canGetAndSetFMUstate=True)
+    return _build("dynamic_slave.py", "DynamicPedal", dest, canGetAndSetFMUstate=True)
 
 
 def main(argv: list[str] | None = None) -> int:

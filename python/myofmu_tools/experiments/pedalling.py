@@ -22,7 +22,7 @@ The profile is periodic and interpolated linearly between its rows. The foot loa
 is minus that force, at the contact point.
 
 The default profile is the measured mean of ten elite cyclists at their low workload (Kautz
-et al. 1991, ``data/pedal_forces``, written by ``myofmu_tools.kautz1991``). Paper 003's own
+et al. 1991, ``data/pedal_forces``, written by ``myofmu_tools.experiments.kautz1991``). Paper 003's own
 (its Fig. 1) is a figure only.
 
 The run is repeated with criterion 1 (sum F², "without physiological parameters") and
@@ -45,8 +45,8 @@ from pathlib import Path
 
 import numpy as np
 
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools.fmu_runner import LegFMU
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.fmu.runner import LegFMU
 from myofmu_tools.paths import DEFAULT_FMU, ROOT
 from myofmu_tools.tables import write_csv
 

@@ -2,7 +2,7 @@
 
 Used by the main job (clutch_pedal), the benchmark (bench_fmpy) and the pytest tests.
 
-    from myofmu_tools.fmu_runner import LegFMU, run_table
+    from myofmu_tools.fmu.runner import LegFMU, run_table
     with LegFMU("target/fmu/myofmu.fmu") as leg:
         out = leg.run(inputs)          # inputs: {"time": array, "q.knee_angle_r": array, ...}
 
@@ -20,7 +20,7 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-from myofmu_tools.clutch_motion import COORDS
+from myofmu_tools.pedal.clutch_motion import COORDS
 from myofmu_tools.paths import DEFAULT_FMU
 from myofmu_tools.tables import read_csv_table, read_sto
 

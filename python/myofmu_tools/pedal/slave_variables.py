@@ -1,6 +1,6 @@
 """Variables of the PythonFMU slaves (the pedals): Real outputs and inputs kept in a dict.
 
-Packed into the pedal FMUs' resources with the slaves (myofmu_tools.build_pedal).
+Packed into the pedal FMUs' resources with the slaves (myofmu_tools.pedal.build).
 """
 from pythonfmu import Fmi2Causality, Real
 

@@ -29,9 +29,9 @@ from pathlib import Path
 
 import numpy as np
 
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools.fmu_runner import LegFMU, trial_inputs
-from myofmu_tools.opensim_tools import right_leg_muscles
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.fmu.runner import LegFMU, trial_inputs
+from myofmu_tools.opensim.tools import right_leg_muscles
 from myofmu_tools.paths import DEFAULT_FMU, REFERENCE
 
 TRIAL = REFERENCE / "trial" / "subject01_walk1_inputs.csv"

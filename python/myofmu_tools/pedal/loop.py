@@ -2,7 +2,7 @@
 
 Two FMUs: myofmu (motion_input = 1: it takes the pad's contact point and the foot's pitch;
 foot_load = 1: it chooses its foot force for the normal force the driver demands) and the
-DynamicPedal FMU (myofmu_tools.dynamic_pedal_slave: pad mass, progressive return spring,
+DynamicPedal FMU (myofmu_tools.pedal.dynamic_slave: pad mass, progressive return spring,
 damping, travel stops). The driver's demand N(t), the newtons the foot presses along the pad
 normal, is the scenario (:class:`Demand`: press, hold, release, rest, repeated).
 
@@ -31,8 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools.fmu_runner import LegFMU
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.fmu.runner import LegFMU
 
 # The pedal's outputs the leg takes.
 PAD_OUTPUTS = list(cm.contact_at(cm.ClutchSetup(), 0.0)) + [f"pad.normal.{a}" for a in "xyz"]
@@ -292,7 +292,7 @@ def run_libcosim_loop(leg_fmu, pedal_fmu, demand: Demand | None = None, dt: floa
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
 
-    from myofmu_tools.cosim_clutch import load_pair
+    from myofmu_tools.pedal.cosim import load_pair
 
     demand = demand or Demand()
     stop_time = demand.end_time if stop_time is None else stop_time
@@ -353,7 +353,7 @@ def main(argv: list[str] | None = None) -> int:
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--fmu", default=str(DEFAULT_FMU))
-    ap.add_argument("--pedal", required=True, help="DynamicPedal.fmu (myofmu_tools.build_pedal)")
+    ap.add_argument("--pedal", required=True, help="DynamicPedal.fmu (myofmu_tools.pedal.build)")
     ap.add_argument("--master", choices=("fmpy", "libcosim"), default="fmpy")
     ap.add_argument("--dt", type=float, default=0.002)
     ap.add_argument("--presses", type=int, default=1)

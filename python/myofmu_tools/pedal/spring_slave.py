@@ -1,9 +1,9 @@
 """A spring clutch pedal with the driver's right foot on it, as a PythonFMU co-simulation slave.
 
 It is the partner FMU of myofmu in the libcosimpy test (tests/python/test_cosim.py) and in
-myofmu_tools.cosim_clutch. myofmu_tools.build_pedal builds it with PythonFMU: this file
-becomes the FMU's slave module ClutchPedal.py, and myofmu_tools/__init__.py and
-clutch_motion.py are packed beside it into the FMU's resources, so the import below works
+myofmu_tools.pedal.cosim. myofmu_tools.pedal.build builds it with PythonFMU: this file
+becomes the FMU's slave module ClutchPedal.py, and the package files of build.PACKED (the
+pedal's clutch_motion among them) are packed beside it into the FMU's resources, so the import below works
 inside the FMU as it does here.
 
 The pedal is pressed along a minimum-jerk travel profile (``travel`` in ``duration``), held for
@@ -28,8 +28,8 @@ import math
 
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
 
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools.slave_variables import register_inputs, register_outputs
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.pedal.slave_variables import register_inputs, register_outputs
 
 WORK_COORDS = ["hip_flexion_r", "knee_angle_r", "ankle_angle_r"]
 

@@ -1,7 +1,7 @@
 """A clutch pedal with its own dynamics: the mechanism the leg pushes in the closed loop.
 
 The pad moves along the clutch's straight travel line (``ClutchSetup.direction``, 15 deg
-below the horizontal) and the foot rolls on it as in :mod:`myofmu_tools.clutch_motion`; the
+below the horizontal) and the foot rolls on it as in :mod:`myofmu_tools.pedal.clutch_motion`; the
 travel ``s`` obeys
 
     m s'' = F·d − F_spring(s) − c s' + F_stop(s, s')
@@ -17,7 +17,7 @@ stops' losses, so the balance
     work of the foot = kinetic + spring + stop spring energy + damping + stop losses
 
 is the integrator's own (its error is RK4's). Pure Python (math only): the FMU slave
-(:mod:`myofmu_tools.dynamic_pedal_slave`) and the tests use the same code.
+(:mod:`myofmu_tools.pedal.dynamic_slave`) and the tests use the same code.
 """
 from __future__ import annotations
 

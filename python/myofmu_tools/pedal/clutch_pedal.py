@@ -2,14 +2,14 @@
 
     .venv/bin/python scripts/clutch_pedal.py [--fmu target/fmu/myofmu.fmu] [--out out] [--dt 0.001]
 
-The scenario (myofmu_tools.clutch_motion) is a seated driver pressing a 150 mm spring clutch
+The scenario (myofmu_tools.pedal.clutch_motion) is a seated driver pressing a 150 mm spring clutch
 pedal in 1 s. The FMU is given what the seat and the pedal know, not joint angles
 (``motion_input = 1``): the pelvis fixed on the seat, the pedal's contact point on the ball of
 the foot moving along the pedal path (exact velocity and acceleration), the foot pitch rolling
 on the pad, and the spring force there; it solves the hip, knee and ankle itself. The thigh
 rests on a seat cushion (``seat.max_force`` = 1000 N, the FMU's default point and normal),
 whose push the static optimisation chooses with the muscle forces. Stepped by an fmpy
-FMU2Slave master loop (myofmu_tools.fmu_runner).
+FMU2Slave master loop (myofmu_tools.fmu.runner).
 
 ``--joints`` runs the earlier form instead: every joint angle, speed and acceleration from the
 Python inverse kinematics (``motion_input = 0``, ``derivatives`` as given), no seat.
@@ -29,8 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools.fmu_runner import run_table
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.fmu.runner import run_table
 from myofmu_tools.paths import DEFAULT_FMU, ROOT
 from myofmu_tools.plotting import pyplot, save
 from myofmu_tools.tables import write_csv

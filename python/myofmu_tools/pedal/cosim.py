@@ -2,7 +2,7 @@
 
     .venv/bin/python scripts/cosim_clutch.py [--fmu target/fmu/myofmu.fmu] [--stop 2] [--dt 0.002]
 
-The pedal (myofmu_tools.pedal_slave, a PythonFMU built on the fly by myofmu_tools.build_pedal) is pressed 150 mm in 1 s
+The pedal (myofmu_tools.pedal.spring_slave, a PythonFMU built on the fly by myofmu_tools.pedal.build) is pressed 150 mm in 1 s
 and released in the next second. It outputs only what a pedal knows: its pad's contact point
 and pitch with their rates, and the spring force there. The leg (myofmu, motion_input = 1, the
 thigh on a seat cushion, the pelvis on the seat as initial values) solves its posture from them.
@@ -21,8 +21,8 @@ import argparse
 import math
 import tempfile
 
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools.build_pedal import build_pedal_fmu
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.pedal.build import build_pedal_fmu
 from myofmu_tools.paths import DEFAULT_FMU
 
 WORK_COORDS = ["hip_flexion_r", "knee_angle_r", "ankle_angle_r"]

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from myofmu_tools import clutch_motion as cm
+from myofmu_tools.pedal import clutch_motion as cm
 from myofmu_tools.tables import write_csv
 
 SEGMENTS = ("pelvis", "femur", "tibia", "talus", "calcn", "toes")
@@ -76,7 +76,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     import opensim as osim
 
-    from myofmu_tools.opensim_tools import OsimLeg
+    from myofmu_tools.opensim.tools import OsimLeg
 
     osim.Logger.setLevelString("error")
     model_file, factors, mass, outdir = argv[0], parse_factors(argv[1]), float(argv[2]), Path(argv[3])
@@ -87,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
 
     table = None
     if len(argv) == 7:
-        from myofmu_tools.fmu_runner import trial_inputs
+        from myofmu_tools.fmu.runner import trial_inputs
 
         table = trial_inputs(argv[6])
     leg = OsimLeg(scaled, table)

@@ -17,7 +17,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from myofmu_tools.opensim_run import (myofmu_run, opensim_analyses, opensim_inverse_dynamics,
+from myofmu_tools.opensim.run import (myofmu_run, opensim_analyses, opensim_inverse_dynamics,
                                       trial_args)
 
 

@@ -66,8 +66,8 @@ from pathlib import Path
 
 import numpy as np
 
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools.fmu_runner import LegFMU
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.fmu.runner import LegFMU
 from myofmu_tools.paths import DEFAULT_FMU, ROOT
 from myofmu_tools.tables import write_csv
 

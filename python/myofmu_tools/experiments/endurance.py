@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from myofmu_tools.fmu_runner import LegFMU
+from myofmu_tools.fmu.runner import LegFMU
 from myofmu_tools.paths import DEFAULT_FMU, ROOT
 from myofmu_tools.tables import write_csv
 

@@ -15,7 +15,7 @@ import argparse
 
 import numpy as np
 
-from myofmu_tools.fmu_runner import trial_foot_load
+from myofmu_tools.fmu.runner import trial_foot_load
 from myofmu_tools.paths import REFERENCE, ROOT
 from myofmu_tools.tables import read_csv_table, write_csv
 

@@ -5,7 +5,7 @@
 
 A run is the clutch pedal of the earlier main job pressed ``presses`` times by one subject:
 the pedal's contact point moves along its path (a minimum-jerk press, a hold, a release, a
-rest; ``myofmu_tools.clutch_motion``), the driver presses the spring's force at that travel
+rest; ``myofmu_tools.pedal.clutch_motion``), the driver presses the spring's force at that travel
 along the pedal's travel direction (``foot_load = 1``: the leg chooses the rest of its foot
 force by the criterion), the pelvis sits on the seat with the thigh on a cushion, and the leg
 finds its posture (``motion_input = 1``). The default FMU (the right leg) runs each subject's
@@ -49,7 +49,7 @@ from pathlib import Path
 import numpy as np
 from distributed import WorkerPlugin
 
-from myofmu_tools import clutch_motion as cm
+from myofmu_tools.pedal import clutch_motion as cm
 from myofmu_tools.paths import DEFAULT_FMU, ROOT
 
 GENERIC_MODEL = ROOT / "data" / "gait2392_r.json"
@@ -98,7 +98,7 @@ def subject_model(stature: float, mass: float, exe: Path | None = None) -> str:
 def run_case(fmu, case: Case, model_file: str | None) -> dict:
     """One run through fmpy (``fmu``: the .fmu or the folder it is extracted in; ``model_file``
     the subject's data, None for the built-in model): the row of the Parquet file."""
-    from myofmu_tools.fmu_runner import LegFMU
+    from myofmu_tools.fmu.runner import LegFMU
 
     setup = case.setup()
     s = case.stature / GENERIC_STATURE
@@ -304,7 +304,7 @@ def _unshadow_package() -> None:
     this process (the pythonfmu pedal) put its resources folder first, and that folder holds
     a partial copy of myofmu_tools: such folders go to the end, so the workers import the
     real package."""
-    ours = Path(__file__).resolve().parent
+    ours = Path(__file__).resolve().parents[1]   # myofmu_tools/, above experiments/
 
     def shadows(p: str) -> bool:
         pkg = Path(p or ".") / "myofmu_tools"

@@ -25,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools.fmu_runner import LegFMU
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.fmu.runner import LegFMU
 from myofmu_tools.paths import DEFAULT_FMU, ROOT
 
 FORCES = (50.0, 150.0, 400.0)

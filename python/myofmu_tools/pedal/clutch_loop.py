@@ -4,7 +4,7 @@
                                             [--presses 10] [--dt 0.002]
 
 Stop-and-go traffic with a manual gearbox: press the clutch (0.6 s), hold it down 2 s, release
-it (0.6 s), rest 3 s, ten times. Two FMUs in an fmpy master loop (myofmu_tools.pedal_loop):
+it (0.6 s), rest 3 s, ten times. Two FMUs in an fmpy master loop (myofmu_tools.pedal.loop):
 
 * the left leg (the FMU built from data/gait2392_l.json, ``myofmu import --side l``): the
   pelvis on the seat, the thigh on a seat cushion, the foot on the pad (``motion_input = 1``);
@@ -12,7 +12,7 @@ it (0.6 s), rest 3 s, ten times. Two FMUs in an fmpy master loop (myofmu_tools.p
   minimal muscular activity (``foot_load = 1``, ``criterion = 2``: the pedal-force study's
   eq. 10); its muscles tire and recover (``fatigue_model = 1``, Giat's pH model); it gives the
   sagittal force polygon every step (``capacity_polygon = 1``);
-* the pedal (DynamicPedal, myofmu_tools.dynamic_pedal_slave): pad mass, progressive return
+* the pedal (DynamicPedal, myofmu_tools.pedal.dynamic_slave): pad mass, progressive return
   spring, damping, travel stops; it moves under the foot's force and the foot follows it.
 
 The driver's demand rises to 200 N, a little more than the spring's 187.5 N at the floor, so the
@@ -36,9 +36,9 @@ from pathlib import Path
 
 import numpy as np
 
-from myofmu_tools import clutch_motion as cm
-from myofmu_tools import pedal_loop as pl
-from myofmu_tools.build_pedal import build_dynamic_pedal_fmu
+from myofmu_tools.pedal import clutch_motion as cm
+from myofmu_tools.pedal import loop as pl
+from myofmu_tools.pedal.build import build_dynamic_pedal_fmu
 from myofmu_tools.paths import LEFT_FMU, ROOT
 from myofmu_tools.plotting import pyplot, save
 from myofmu_tools.tables import write_csv
@@ -129,7 +129,7 @@ def per_press(rec: dict) -> list[dict]:
 
 def stick(rec: dict, k: int) -> dict:
     """Joint centres in the sagittal plane at row k: the gait2392 leg's forward kinematics
-    (myofmu_tools.clutch_motion, the right leg's geometry; the left leg is its mirror image in
+    (myofmu_tools.pedal.clutch_motion, the right leg's geometry; the left leg is its mirror image in
     z, so the sagittal projection is the same for the same coordinates)."""
     side = rec["side"]
     q = cm.ClutchSetup().pelvis()

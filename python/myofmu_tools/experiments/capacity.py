@@ -18,9 +18,9 @@ import argparse
 import math
 from pathlib import Path
 
-from myofmu_tools.fmu_runner import LegFMU
+from myofmu_tools.fmu.runner import LegFMU
 from myofmu_tools.paths import DEFAULT_FMU, ROOT
-from myofmu_tools.plot_capacity_polygon import plot as plot_polygons
+from myofmu_tools.plots.capacity_polygon import plot as plot_polygons
 from myofmu_tools.plotting import pyplot, save
 from myofmu_tools.tables import write_csv
 

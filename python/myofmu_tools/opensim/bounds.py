@@ -22,8 +22,8 @@ import sys
 
 import numpy as np
 
-from myofmu_tools.clutch_motion import LEG
-from myofmu_tools.opensim_tools import right_leg_muscles
+from myofmu_tools.pedal.clutch_motion import LEG
+from myofmu_tools.opensim.tools import right_leg_muscles
 from myofmu_tools.tables import write_csv
 
 

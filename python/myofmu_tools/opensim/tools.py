@@ -12,8 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from myofmu_tools import clutch_motion as cm
-
+from myofmu_tools.pedal import clutch_motion as cm
 # Trunk muscles of gait2392 whose names end in _r too.
 TRUNK = ("ercspn", "intobl", "extobl")
 

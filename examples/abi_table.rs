@@ -8,7 +8,7 @@
 //!         [--cells 5,0,0;4,1,1] [--opensim-ms 110] [--keep]
 //!
 //! Prints median, p90 and p99 of each call per cell (µs) and, given OpenSim's
-//! StaticOptimization time per frame (`scripts/speed_table.py` measures it in the same run and
+//! StaticOptimization time per frame (`.venv/bin/myofmu-speed-table` measures it in the same run and
 //! passes it on), the ratio of that to the cell's median step with its set and get calls.
 use std::ffi::CString;
 use std::io::Read;

@@ -1,6 +1,6 @@
 //! Hip, knee and ankle reaction forces on the subject01 walking trial under the six
 //! recruitment criteria (the comparison of the recruitment-criteria paper, Figure 2). Writes
-//! `target/criteria_reactions.csv`; `scripts/plot_criteria_reactions.py` plots it.
+//! `target/criteria_reactions.csv`; `.venv/bin/myofmu-plot-criteria-reactions` plots it.
 //! Run: `cargo run --release --example criteria_reactions` (needs ../shared).
 use myofmu::analysis::{Carry, Criterion, SoSettings, StaticOptimization};
 use myofmu::model::{Model, Workspace};

@@ -51,8 +51,8 @@ VPY="$ROOT/.venv/bin/python"
 say "pip install -r requirements.txt"
 "$VPY" -m pip install --quiet --disable-pip-version-check --upgrade pip
 "$VPY" -m pip install --quiet --disable-pip-version-check -r requirements.txt
-# The project's own Python package (python/myofmu_tools, pyproject.toml), editable: the scripts
-# and tests import it from this checkout.
+# The project's own Python package (python/myofmu_tools, pyproject.toml), editable: the tests
+# import it from this checkout, and its commands are installed as .venv/bin/myofmu-*.
 say "pip install -e . (myofmu_tools)"
 "$VPY" -m pip install --quiet --disable-pip-version-check -e .
 if [ "${MYOFMU_OPENSIM:-1}" != "0" ]; then

@@ -5,7 +5,7 @@
 #   scripts/setup_and_run.sh
 #
 # Writes out/clutch_loop.csv (every recorded value at every step) and out/clutch_loop.png.
-# Extra arguments go to scripts/clutch_loop.py (e.g. --presses 3, --scenario ten, --fatigue-model 1, --out DIR).
+# Extra arguments go to .venv/bin/myofmu-clutch-loop (e.g. --presses 3, --scenario ten, --fatigue-model 1, --out DIR).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -28,4 +28,4 @@ if [ ! -f "$LEFT" ]; then
 fi
 
 printf '\n== main job: city stop-and-go, the left foot on the clutch, in the loop\n'
-exec .venv/bin/python scripts/clutch_loop.py --fmu "$LEFT" "$@"
+exec .venv/bin/myofmu-clutch-loop --fmu "$LEFT" "$@"

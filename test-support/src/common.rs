@@ -222,7 +222,7 @@ pub fn compare_geometry(model: &Model, csv: &Path) -> (f64, f64, usize) {
 }
 
 /// OpenSim's right-leg muscle bounds at `n` moving postures of `model` (a file under
-/// `models/`), speeds up to `max_speed` rad/s, generated now by `scripts/opensim_bounds.py`
+/// `models/`), speeds up to `max_speed` rad/s, generated now by `myofmu_tools.opensim.bounds`
 /// into target/ (never stored in the repository); None, with a SKIPPED message, where
 /// ../shared or a Python with opensim is absent. One file per set of arguments, so tests
 /// running in parallel do not write the same file.
@@ -233,21 +233,21 @@ pub fn opensim_moving_bounds(model: &str, n: usize, seed: u64, max_speed: f64) -
         return None;
     };
     let csv = target_tmp().join(format!("opensim_bounds_{model}_{n}_{seed}_{max_speed}.csv"));
-    // The script imports the package myofmu_tools: from python/ of this checkout, first on
+    // The module is of the package myofmu_tools: from python/ of this checkout, first on
     // PYTHONPATH, so an OpenSim Python without the package installed runs it too.
     let mut pythonpath = vec![root().join("python")];
     if let Some(p) = std::env::var_os("PYTHONPATH") {
         pythonpath.extend(std::env::split_paths(&p));
     }
     let st = std::process::Command::new(py)
-        .arg(root().join("scripts/opensim_bounds.py"))
+        .args(["-m", "myofmu_tools.opensim.bounds"])
         .arg(&osim)
         .args([n.to_string(), seed.to_string(), max_speed.to_string()])
         .arg(&csv)
         .env("PYTHONPATH", std::env::join_paths(pythonpath).unwrap())
         .status()
         .unwrap();
-    assert!(st.success(), "scripts/opensim_bounds.py failed");
+    assert!(st.success(), "myofmu_tools.opensim.bounds failed");
     Some(read_csv(&csv))
 }
 

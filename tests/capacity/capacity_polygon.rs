@@ -3,7 +3,7 @@
 //! 5° in three planes of the pelvis frame (OpenSim axes: x forward, y up, z right):
 //! `sagittal` (axes in x-y: ab/adduction and rotation), `frontal` (y-z: rotation and
 //! flexion/extension), `transverse` (x-z: ab/adduction and flexion/extension). Plot with
-//! `scripts/plot_capacity_polygon.py target/capacity_polygon.csv`.
+//! `.venv/bin/myofmu-plot-capacity-polygon target/capacity_polygon.csv`.
 use crate::support::common;
 
 use myofmu::capacity::{Capacity, CapacityInputs, CapacitySettings, FiberVelocityScheme};

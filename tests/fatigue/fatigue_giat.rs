@@ -125,7 +125,7 @@ fn below_threshold_stays_at_rest_and_recovery_never_lowers_ph() {
 }
 
 /// Writes target/fatigue/giat_fig18.csv: 150 s at activation 1 (fatigue), then 1000 s released
-/// (recovery), the two panels of Komura et al. (1999) Figure 18. Plot: scripts/plot_fatigue.py.
+/// (recovery), the two panels of Komura et al. (1999) Figure 18. Plot: .venv/bin/myofmu-plot-fatigue.
 #[test]
 fn write_figure18_csv() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fatigue");

@@ -123,7 +123,7 @@ pub fn gait2392_muscles() -> Vec<String> {
 }
 
 /// Writes target/fatigue/three_compartment.csv: a knee extensor at 50 % for 60 s, at rest for
-/// 120 s, then 5 s on / 5 s off at 50 % for 120 s. Plot: scripts/plot_fatigue.py.
+/// 120 s, then 5 s on / 5 s off at 50 % for 120 s. Plot: .venv/bin/myofmu-plot-fatigue.
 #[test]
 fn write_three_compartment_csv() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fatigue");

@@ -1,5 +1,5 @@
 //! `Model::scaled` (what `myofmu scale` writes) against OpenSim 4.6's ScaleTool scaling step
-//! (its ModelScaler: manual factors, "preserve mass distribution"; `scripts/opensim_scale.py`,
+//! (its ModelScaler: manual factors, "preserve mass distribution"; `myofmu_tools.opensim.scale`,
 //! run now, never stored), at three sets of factors on the generic gait2392 right leg:
 //! - masses, mass centres and inertias against the bodies of OpenSim's scaled model (read by
 //!   the project's importer): within 1e-9 relative; optimal fiber and tendon slack lengths too;
@@ -61,10 +61,7 @@ fn opensim_scaled(tag: &str, spec: &str, mass: f64) -> Option<PathBuf> {
     };
     let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("opensim_scale_{tag}"));
     let st = std::process::Command::new(py)
-        .arg(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/scripts/opensim_scale.py"
-        ))
+        .args(["-m", "myofmu_tools.opensim.scale"])
         .arg(&osim)
         .args([spec, &mass.to_string()])
         .arg(&out)
@@ -73,7 +70,7 @@ fn opensim_scaled(tag: &str, spec: &str, mass: f64) -> Option<PathBuf> {
         .env("PYTHONPATH", concat!(env!("CARGO_MANIFEST_DIR"), "/python"))
         .status()
         .unwrap();
-    assert!(st.success(), "scripts/opensim_scale.py failed");
+    assert!(st.success(), "myofmu_tools.opensim.scale failed");
     Some(out)
 }
 

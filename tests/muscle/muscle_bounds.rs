@@ -172,7 +172,7 @@ fn rigid_bounds_are_sane_on_reference_lengths() {
 }
 
 /// Bounds at moving postures against OpenSim's `equilibrateMuscles` at the same lengths and
-/// lengthening speeds (generated now by `scripts/opensim_bounds.py`: leg speeds up to 3 rad/s,
+/// lengthening speeds (generated now by `myofmu_tools.opensim.bounds`: leg speeds up to 3 rad/s,
 /// postures inside the coordinate ranges), through the model's own geometry and
 /// `FiberVelocity::StiffnessSplit`: `fmax` and `fmin` within max(1 %, 1 N). Both models.
 #[test]

@@ -27,6 +27,7 @@ from __future__ import annotations
 import os
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -46,6 +47,16 @@ def pytest_configure(config):
     if installed != ROOT / "python" / "myofmu_tools":
         raise pytest.UsageError(f"myofmu_tools is installed from {installed}, not from this "
                                 f"checkout ({ROOT}): run `pip install -e {ROOT}` in the venv")
+
+
+def command(name: str) -> str:
+    """The console entry point ``name`` (pyproject.toml [project.scripts]) of the venv that runs
+    the tests, as setup.sh installs it; fail saying so when it is not installed."""
+    exe = Path(sys.executable).parent / name
+    if not exe.is_file():
+        pytest.fail(f"{exe} is missing: the venv's install of myofmu_tools predates its entry "
+                    f"point; run scripts/setup.sh (pip install -e .)", pytrace=False)
+    return str(exe)
 
 
 def reference(*parts) -> Path:

@@ -2,18 +2,15 @@
 al. (1999) holds on the FMU's outputs, and holding maximal hip flexion tires the hip."""
 import csv
 import subprocess
-import sys
 
 import numpy as np
 
 from myofmu_tools.fmu.runner import LegFMU
-from conftest import ROOT
-
-SCRIPT = ROOT / "scripts" / "capacity_fmu.py"
+from conftest import command
 
 
 def run(*args):
-    r = subprocess.run([sys.executable, str(SCRIPT), *map(str, args)], capture_output=True, text=True)
+    r = subprocess.run([command("myofmu-capacity"), *map(str, args)], capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
     return r.stdout
 

@@ -83,14 +83,13 @@ def test_the_three_compartment_model_tires_the_leg_over_the_presses(left_fmu):
 
 
 def test_the_main_job_command(left_fmu, tmp_path):
-    """scripts/clutch_loop.py as setup_and_run.sh runs it (one press, to keep it short)."""
+    """myofmu-clutch-loop as setup_and_run.sh runs it (one press, to keep it short)."""
     import subprocess
-    import sys
 
-    from myofmu_tools.paths import ROOT
+    from conftest import command
     from myofmu_tools.tables import read_csv_table
 
-    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "clutch_loop.py"), "--fmu",
+    r = subprocess.run([command("myofmu-clutch-loop"), "--fmu",
                         str(left_fmu), "--scenario", "ten", "--presses", "1", "--out",
                         str(tmp_path)],
                        capture_output=True, text=True, timeout=600)
@@ -143,13 +142,12 @@ def test_the_coarse_steps_do_not_change_the_fatigue(left_fmu, city):
 
 
 def test_the_city_main_job_command(left_fmu, tmp_path):
-    """scripts/clutch_loop.py with its defaults (the city, fatigue_model 2), one light."""
+    """myofmu-clutch-loop with its defaults (the city, fatigue_model 2), one light."""
     import subprocess
-    import sys
 
-    from myofmu_tools.paths import ROOT
+    from conftest import command
 
-    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "clutch_loop.py"), "--fmu",
+    r = subprocess.run([command("myofmu-clutch-loop"), "--fmu",
                         str(left_fmu), "--presses", "1", "--out", str(tmp_path)],
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stdout + r.stderr[-3000:]

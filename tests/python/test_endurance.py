@@ -1,6 +1,6 @@
 """Endurance times of sustained isometric holds against the literature (issue 30, point 2).
 
-A reduced form of scripts/endurance.py (myofmu_tools.experiments.endurance: capacity_mode 0, exertion 1
+A reduced form of myofmu-endurance (myofmu_tools.experiments.endurance: capacity_mode 0, exertion 1
 at the intensity f; ET = the first time the fatigued maximal torque falls below f times the
 fresh one): knee extension at 20, 40, 60 and 80 %, ankle plantarflexion at 30 and 50 %, hip
 flexion at 50 %, fatigue_model 2, plus the checks that make the comparisons able to fail.

@@ -2,7 +2,7 @@
 Kicks back to back unless a rest is asked for, each integrated until t_f (the speed along n
 no longer positive); where the LP has no optimum, the feasible direction nearest to n. A few
 kicks (seconds): kick 1 against Table 5, the protocol's clock, the fallback's choice. The
-150-kick comparison is scripts/kick.py's (README, docs/fatigue.md).
+150-kick comparison is myofmu-kick's (README, docs/fatigue.md).
 """
 import math
 

@@ -1,7 +1,7 @@
-"""The user-facing scripts run end to end: main job, benchmark, trial-inputs fix."""
+"""The user-facing commands (console entry points) run end to end: the open-loop clutch press,
+the fmpy benchmark, the trial-inputs fix."""
 import csv
 import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -9,11 +9,11 @@ import pytest
 from myofmu_tools.pedal import clutch_motion as cm
 from myofmu_tools.fmu.runner import trial_inputs
 from myofmu_tools.tables import read_csv_table
-from conftest import ROOT, reference
+from conftest import command, reference
 
 
 def test_main_job_writes_csv_and_plot(fmu_path, tmp_path):
-    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "clutch_pedal.py"), "--fmu", str(fmu_path),
+    r = subprocess.run([command("myofmu-clutch-pedal"), "--fmu", str(fmu_path),
                         "--out", str(tmp_path), "--dt", "0.005"], capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
     csv_path, png = tmp_path / "clutch_pedal.csv", tmp_path / "clutch_pedal.png"
@@ -43,7 +43,7 @@ def test_main_job_writes_csv_and_plot(fmu_path, tmp_path):
 
 
 def test_benchmark_runs(fmu_path):
-    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench_fmpy.py"), "--fmu", str(fmu_path),
+    r = subprocess.run([command("myofmu-bench-fmpy"), "--fmu", str(fmu_path),
                         "--repeat", "1", "--no-opensim"], capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "doStep  median" in r.stdout and "total   median" in r.stdout
@@ -52,7 +52,7 @@ def test_benchmark_runs(fmu_path):
 def test_fix_trial_inputs(tmp_path):
     src = reference("trial", "subject01_walk1_inputs.csv")
     out = tmp_path / "inputs.csv"
-    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "fix_trial_inputs.py"), str(out)],
+    r = subprocess.run([command("myofmu-fix-trial-inputs"), str(out)],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
     with open(src) as a, open(out) as b:

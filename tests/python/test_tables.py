@@ -26,7 +26,7 @@ def test_write_csv_round_trips_doubles_exactly(tmp_path):
 
 
 def test_write_csv_rows_of_mixed_cells(tmp_path):
-    """Rows of dicts (capacity_fmu, opensim_bounds): ints, strings (quoted where CSV needs it),
+    """Rows of dicts (experiments.capacity, opensim.bounds): ints, strings (quoted where CSV needs it),
     floats as repr writes them, None as an empty cell, a comment line first."""
     rows = [dict(posture=0, label="1: neutral, seated", x=0.1, y=np.float64(2.5), z=None),
             dict(posture=np.int64(3), label="4", x=1.0, y=-1e-9, z=7.0)]

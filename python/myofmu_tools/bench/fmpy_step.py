@@ -1,6 +1,6 @@
 """Benchmark: the cost of one FMU step through fmpy on the subject01 trial (not a test).
 
-    .venv/bin/python scripts/bench_fmpy.py [--fmu target/fmu/myofmu.fmu] [--repeat 3] [--no-opensim]
+    .venv/bin/myofmu-bench-fmpy [--fmu target/fmu/myofmu.fmu] [--repeat 3] [--no-opensim]
 
 Per row of ../shared/reference/opensim/trial/subject01_walk1_inputs.csv (1500 rows, 1 kHz; the
 bundled clutch-pedal motion if ../shared is absent) it times, with time.perf_counter_ns:

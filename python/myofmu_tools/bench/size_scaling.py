@@ -1,6 +1,6 @@
 """Benchmark (not a test): the cost of a step against the number of muscles.
 
-    .venv/bin/python scripts/size_scaling.py [--passes 3] [--cells 5,0,0]
+    .venv/bin/myofmu-size-scaling [--passes 3] [--cells 5,0,0]
 
 Writes synthetic variants of data/gait2392_r.json under target/size/: every other muscle
 (22), the model itself (43), and the model with every other muscle, every muscle copied once

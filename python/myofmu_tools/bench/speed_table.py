@@ -1,7 +1,7 @@
 """Benchmark (not a test): every cell of criterion x tendon x capacity_mode through the C ABI,
 against OpenSim's StaticOptimization timed in the same run.
 
-    .venv/bin/python scripts/speed_table.py [--passes 5] [--fmu target/fmu/myofmu.fmu]
+    .venv/bin/myofmu-speed-table [--passes 5] [--fmu target/fmu/myofmu.fmu]
 
 OpenSim 4.6 (the optional opensim package) runs the reference StaticOptimization of
 ../shared/reference/opensim/trial/setup_static_optimization.xml (subject01, both legs, 151

@@ -1,11 +1,11 @@
 """Capacity and fatigue figures made from the FMU's outputs (fmpy), SI units.
 
-  capacity_fmu.py polygon [--fmu F] [--out DIR]
+  myofmu-capacity polygon [--fmu F] [--out DIR]
       The hip maximal-moment polygons of Komura et al. (1999), Figures 8-11, at the four
       postures of its Table 1 (generic model, compliant tendon, held still for 20 steps, capacity_mode 0):
       hip_axis.max_torque for axes every 5 degrees in three planes of the pelvis frame.
       Writes DIR/capacity_polygon_fmu.csv and .png, and prints the six Table 1 axes.
-  capacity_fmu.py fatigue [--fmu F] [--out DIR] [--model 1|2] [--step H]
+  myofmu-capacity fatigue [--fmu F] [--out DIR] [--model 1|2] [--step H]
       Maximal hip flexion held for 60 s at the neutral posture (exertion 1, Komura Figure 19):
       tau_max.hip_flexion_r over time, and the hip polygon (flexion/extension against
       ab/adduction) at 0, 30 and 60 s. Writes DIR/fatigue_hold_fmu.csv and .png.

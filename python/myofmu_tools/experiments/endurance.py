@@ -1,6 +1,6 @@
 """Endurance times of sustained isometric holds against the literature (issue 30, point 2).
 
-    .venv/bin/python scripts/endurance.py [--fmu target/fmu/myofmu.fmu] [--out target/figures]
+    .venv/bin/myofmu-endurance [--fmu target/fmu/myofmu.fmu] [--out target/figures]
 
 Knee extension, ankle plantarflexion and hip flexion held at 10, 20, ..., 90 % of the fresh
 maximal joint torque T0, with ``fatigue_model`` 2 (three-compartment) and 1 (Giat pH).

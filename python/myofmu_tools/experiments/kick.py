@@ -1,7 +1,7 @@
 """Komura et al. (1999), "Simulating exhaustive motion": a kick at full effort, repeated until
 the leg tires (paper 000, section 10, eq. 46-54, Figure 22, Table 5).
 
-    .venv/bin/python scripts/kick.py [--fmu target/fmu/myofmu.fmu] [--kicks 150] [--rest 0]
+    .venv/bin/myofmu-kick [--fmu target/fmu/myofmu.fmu] [--kicks 150] [--rest 0]
                                      [--out out]
 
 The protocol is the paper's:

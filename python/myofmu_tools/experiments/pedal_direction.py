@@ -1,6 +1,6 @@
 """The direction of the foot force on the clutch pedal by two criteria, over the pedal travel.
 
-    .venv/bin/python scripts/pedal_direction.py [--fmu FMU] [--out DIR] [--positions 16]
+    .venv/bin/myofmu-pedal-direction [--fmu FMU] [--out DIR] [--positions 16]
 
 The pedal-force study (paper 004) predicts the direction a driver pushes a pedal with, for a
 given normal force, two ways: minimal joint torques (its Chapter 3: ``foot_load = 2``) and

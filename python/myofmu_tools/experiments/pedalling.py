@@ -1,6 +1,6 @@
 """Pedalling with and without muscle physiology (paper 003), on measured pedal forces.
 
-    scripts/pedalling.py [--profile PEDAL_FORCES.csv] [--cadence 90] [--cycles 3] [--out out/pedalling]
+    .venv/bin/myofmu-pedalling [--profile PEDAL_FORCES.csv] [--cadence 90] [--cycles 3] [--out out/pedalling]
 
 A seated cyclist (``Bike``: the pelvis on the saddle, a crank of 0.17 m) turns the crank at a
 constant cadence. The FMU follows the pedal through its task-space input (``motion_input`` 1):
@@ -395,3 +395,7 @@ def main(argv=None) -> int:
               f"torque imbalance {torque_imbalance(r):.1e} N m, out of reach {int(r['out_of_reach'].sum())} steps, "
               f"infeasible {int((~r['feasible']).sum())} steps")
     return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,7 +1,7 @@
 """Sweeps: many runs of the FMU over subjects and pedal designs, one Dask task per run.
 
-    .venv/bin/python scripts/sweep.py --out out/sweep.parquet                 # this machine
-    .venv/bin/python scripts/sweep.py --out out/sweep.parquet --scheduler tcp://host:8786
+    .venv/bin/myofmu-sweep --out out/sweep.parquet                 # this machine
+    .venv/bin/myofmu-sweep --out out/sweep.parquet --scheduler tcp://host:8786
 
 A run is the clutch pedal of the earlier main job pressed ``presses`` times by one subject:
 the pedal's contact point moves along its path (a minimum-jerk press, a hold, a release, a

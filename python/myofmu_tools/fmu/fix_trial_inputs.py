@@ -1,6 +1,6 @@
 """Write a copy of the shared trial inputs with the right-foot load filled in.
 
-    .venv/bin/python scripts/fix_trial_inputs.py [OUT.csv]    (default target/subject01_walk1_inputs.csv)
+    .venv/bin/myofmu-fix-trial-inputs [OUT.csv]    (default target/subject01_walk1_inputs.csv)
 
 ../shared/reference/opensim/trial/subject01_walk1_inputs.csv has every foot_* column zero,
 although OpenSim's inverse dynamics of the trial (results/subject01_walk1_inverse_dynamics.sto)

@@ -7,10 +7,11 @@ That is OpenSim's fiber-tendon equilibrium at the muscle-tendon length and lengt
 the instant (Thelen2003Muscle::initMuscleState shares the speed between tendon and fiber by
 their stiffnesses). Sample 0 of each speed set is the neutral posture.
 
-    python scripts/opensim_bounds.py MODEL.osim N SEED MAX_SPEED OUT.csv
+    .venv/bin/myofmu-opensim-bounds MODEL.osim N SEED MAX_SPEED OUT.csv
+    PYTHONPATH=python python -m myofmu_tools.opensim.bounds MODEL.osim N SEED MAX_SPEED OUT.csv
 
-The Rust tests (test-support/src/common.rs) run it with the OpenSim Python (MYOFMU_OPENSIM_PYTHON
-or .venv) and PYTHONPATH=python, so that Python needs opensim and numpy, not this package.
+The Rust tests (test-support/src/common.rs) run it the second way, with the OpenSim Python
+(MYOFMU_OPENSIM_PYTHON or .venv), so that Python needs opensim and numpy, not this package.
 
 Columns: sample, the seven q_<c> and qd_<c>, muscle, length, speed, fmax, fmin,
 fiber_max, fiber_min (fiber lengths at the two equilibria), min_fiber (the muscle's minimum
@@ -29,6 +30,9 @@ from myofmu_tools.tables import write_csv
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    if argv in (["-h"], ["--help"]):
+        print(__doc__)
+        return 0
     if len(argv) != 5:
         print(__doc__, file=sys.stderr)
         return 2

@@ -1,6 +1,6 @@
 """``myofmu run`` against OpenSim's own tools on the shared subject01 trial, timed in one script.
 
-    scripts/run_vs_opensim.py [--repeat 3]
+    .venv/bin/myofmu-run-vs-opensim [--repeat 3]
 
 OpenSim (the ``opensim`` package, in process): InverseDynamicsTool over the 1500 rows, then
 StaticOptimization and JointReaction (AnalyzeTool, the shared setups: every 10th row, both
@@ -49,3 +49,7 @@ def main(argv=None) -> int:
     print(f"  ratio, OpenSim's three tools / myofmu run's command: {total / wall:.0f}")
     print(f"  ratio per row, OpenSim SO / myofmu step: {1e6 * t_an['so'] / 151 / min(per_row):.0f}")
     return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

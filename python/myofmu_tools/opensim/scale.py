@@ -1,7 +1,7 @@
 """OpenSim 4.6's scaling of a model with manual factors, and what the scaled model gives, for
 the test of `myofmu scale` (tests/model/model_scale.rs).
 
-    python scripts/opensim_scale.py MODEL.osim FACTORS MASS OUTDIR N SEED [TRIAL_CSV]
+    .venv/bin/myofmu-opensim-scale MODEL.osim FACTORS MASS OUTDIR N SEED [TRIAL_CSV]
 
 FACTORS: ``pelvis=SX,SY,SZ;femur=...`` (segments pelvis, femur, tibia, talus, calcn, toes; a
 segment left out keeps 1; both legs' bodies take their segment's factors, the torso 1).
@@ -17,8 +17,8 @@ manual factors and "preserve mass distribution": its ModelScaler (scaling order
   right leg (InverseDynamicsSolver, the foot load on calcn_r) at every 5th row: time,
   <coordinate>_moment.
 
-The Rust test runs it with the OpenSim Python (MYOFMU_OPENSIM_PYTHON or .venv) and
-PYTHONPATH=python.
+The Rust test runs it as ``python -m myofmu_tools.opensim.scale`` with the OpenSim Python
+(MYOFMU_OPENSIM_PYTHON or .venv) and PYTHONPATH=python.
 """
 from __future__ import annotations
 
@@ -71,6 +71,9 @@ def scale(model_file: str, factors: dict, mass: float, out: Path):
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    if argv in (["-h"], ["--help"]):
+        print(__doc__)
+        return 0
     if len(argv) not in (6, 7):
         print(__doc__, file=sys.stderr)
         return 2

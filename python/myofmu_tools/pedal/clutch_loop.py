@@ -1,6 +1,6 @@
 """Main job: a seated driver presses a clutch pedal ten times with the left foot, in the loop.
 
-    .venv/bin/python scripts/clutch_loop.py [--fmu target/left/fmu/myofmu.fmu] [--out out]
+    .venv/bin/myofmu-clutch-loop [--fmu target/left/fmu/myofmu.fmu] [--out out]
                                             [--presses 10] [--dt 0.002]
 
 Stop-and-go traffic with a manual gearbox: press the clutch (0.6 s), hold it down 2 s, release

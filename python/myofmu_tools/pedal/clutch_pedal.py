@@ -1,6 +1,6 @@
 """Main job: run myofmu on the bundled clutch-pedal motion and write a CSV and a plot.
 
-    .venv/bin/python scripts/clutch_pedal.py [--fmu target/fmu/myofmu.fmu] [--out out] [--dt 0.001]
+    .venv/bin/myofmu-clutch-pedal [--fmu target/fmu/myofmu.fmu] [--out out] [--dt 0.001]
 
 The scenario (myofmu_tools.pedal.clutch_motion) is a seated driver pressing a 150 mm spring clutch
 pedal in 1 s. The FMU is given what the seat and the pedal know, not joint angles

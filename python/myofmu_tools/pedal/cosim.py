@@ -1,6 +1,6 @@
 """Co-simulate myofmu with a spring clutch pedal FMU in libcosim (libcosimpy, Open Simulation Platform).
 
-    .venv/bin/python scripts/cosim_clutch.py [--fmu target/fmu/myofmu.fmu] [--stop 2] [--dt 0.002]
+    .venv/bin/myofmu-cosim-clutch [--fmu target/fmu/myofmu.fmu] [--stop 2] [--dt 0.002]
 
 The pedal (myofmu_tools.pedal.spring_slave, a PythonFMU built on the fly by myofmu_tools.pedal.build) is pressed 150 mm in 1 s
 and released in the next second. It outputs only what a pedal knows: its pad's contact point

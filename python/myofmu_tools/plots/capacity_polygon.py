@@ -1,6 +1,6 @@
 """Plot hip maximal-moment polygons (Komura et al. 1999, Figures 8-11) from a CSV.
 
-Usage: scripts/plot_capacity_polygon.py [CSV] [PNG]
+Usage: .venv/bin/myofmu-plot-capacity-polygon [CSV] [PNG]
   CSV  default target/capacity_polygon.csv (written by `cargo test --release --test capacity -- capacity_polygon::`,
        or the same columns from the FMU outputs): posture,label,plane,angle_deg,axis_x,axis_y,
        axis_z,max_torque,u,v with (u, v) = max_torque * (in-plane axis coordinates).

@@ -3,7 +3,7 @@
 reaction forces during human gait", Figure 2) from target/criteria_reactions.csv (cargo run --release --example
 criteria_reactions).
 
-Usage: .venv/bin/python scripts/plot_criteria_reactions.py [CSV] [PNG]
+Usage: .venv/bin/myofmu-plot-criteria-reactions [CSV] [PNG]
 """
 from __future__ import annotations
 

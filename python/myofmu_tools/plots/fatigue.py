@@ -6,7 +6,7 @@ target/fatigue/fatigue.png: Komura et al. (1999) Figure 18 (normalised force dur
 fatigue and the recovery phase of the Giat pH model) and the three-compartment model's
 compartments for a knee extensor (sustained 50 %, rest, then 5 s on / 5 s off).
 
-Usage: .venv/bin/python scripts/plot_fatigue.py [DIR]   (DIR defaults to target/fatigue)
+Usage: .venv/bin/myofmu-plot-fatigue [DIR]   (DIR defaults to target/fatigue)
 """
 from __future__ import annotations
 

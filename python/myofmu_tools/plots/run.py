@@ -1,7 +1,7 @@
 """The figure of a ``myofmu run``: drawn from its .sto files alone, beside OpenSim's results on
 the same trial when ../shared has them.
 
-    scripts/plot_run.py RUN_DIR [--name subject01_walk1] [-o docs/img/run_subject01.png]
+    .venv/bin/myofmu-plot-run RUN_DIR [--name subject01_walk1] [-o docs/img/run_subject01.png]
 
 Panels: inverse dynamics (hip, knee, ankle flexion), static optimisation forces of the main
 muscles, joint reaction forces (magnitude) and the knee's capacity (tau_max, tau_min) around
@@ -82,3 +82,7 @@ def main(argv=None) -> int:
     a = p.parse_args(argv)
     plot(a.run_dir, a.name, a.out)
     return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,3 +1,5 @@
-"""Benchmarks (not tests): fmpy_step (one FMU step's calls through fmpy, beside OpenSim's
-inverse dynamics), speed_table and size_scaling (examples/abi_table through the C ABI: every
-criterion x tendon x capacity_mode cell, and one cell against the number of muscles)."""
+"""Benchmarks (not tests). fmpy_step: one FMU step's calls through fmpy, timed from Python,
+beside OpenSim's inverse dynamics (myofmu-bench-fmpy). abi: the FMU through the C ABI with
+examples/abi_table, no Python in the loop: every criterion x tendon x capacity_mode cell
+beside OpenSim's StaticOptimization (myofmu-speed-table), one cell against the number of
+muscles (myofmu-size-scaling)."""

@@ -1,5 +1,10 @@
 """Benchmark: the cost of one FMU step through fmpy on the subject01 trial (not a test).
 
+What a Python master pays: fmpy's calls around fmi2DoStep, timed from Python, and OpenSim's
+inverse dynamics and muscle geometry in process for the ratio. The FMU's own cost without
+Python, per configuration and per model size, is bench.abi's (myofmu-speed-table,
+myofmu-size-scaling: examples/abi_table through the C ABI).
+
     .venv/bin/myofmu-bench-fmpy [--fmu target/fmu/myofmu.fmu] [--repeat 3] [--no-opensim]
 
 Per row of ../shared/reference/opensim/trial/subject01_walk1_inputs.csv (1500 rows, 1 kHz; the

@@ -16,8 +16,9 @@ Two masters run the pair:
   the leg answers the pedal's present state and the pedal integrates the step under the leg's
   force (held over the step). It can roll both FMUs back with fmi2Get/SetFMUstate
   (``rollback``) and replay.
-* :func:`run_libcosim_loop`, libcosim's fixed-step (Jacobi) master with an override
-  manipulator for N(t): each FMU sees the other's outputs one step late.
+* :func:`myofmu_tools.pedal.cosim.run_libcosim_loop`, libcosim's fixed-step (Jacobi) master
+  with an override manipulator for N(t): each FMU sees the other's outputs one step late
+  (pedal.cosim's one libcosim master, which also runs the spring pedal's open loop).
 
 The checks (tests/python/test_pedal_loop.py): the work the foot does on the pad, summed by the
 master from the leg's force and the pad's travel, equals what the pedal stored (spring, stops,
@@ -284,66 +285,6 @@ def energy_balance(rec: dict) -> dict:
             "stops": float(stops), "relative_error": abs(work - sink) / max(abs(sink), 1e-12)}
 
 
-def run_libcosim_loop(leg_fmu, pedal_fmu, demand: Demand | None = None, dt: float = 0.002,
-                      stop_time: float | None = None, criterion: int = 2,
-                      leg_record=LEG_RECORD, pedal_record=PEDAL_RECORD) -> dict:
-    """The pair in libcosim's fixed-step master, N(t) through an override manipulator."""
-    from libcosimpy.CosimEnums import CosimExecutionState
-    from libcosimpy.CosimManipulator import CosimManipulator
-    from libcosimpy.CosimObserver import CosimObserver
-
-    from myofmu_tools.pedal.cosim import load_pair
-
-    demand = demand or Demand()
-    stop_time = demand.end_time if stop_time is None else stop_time
-    ex, leg, pedal, li, pi, lv, pv = load_pair(leg_fmu, pedal_fmu, dt)
-    connections = [(pi, pv[k], li, lv[k]) for k in PAD_OUTPUTS]
-    connections += [(li, lv[k], pi, pv[k]) for k in FORCE]
-    for c in connections:
-        if ex.connect_real_variables(*c) != 0:
-            raise RuntimeError(f"libcosim refused the connection {c}")
-    integers, reals = leg_start(criterion)
-    for k, v in integers.items():
-        ex.integer_initial_value(li, lv[k], v)
-    for k, v in reals.items():
-        ex.real_initial_value(li, lv[k], v)
-    # The pad at rest before the first step (libcosim connects outputs only after it).
-    rest = cm.ClutchSetup()
-    for k, v in cm.contact_at(rest, 0.0).items():
-        ex.real_initial_value(li, lv[k], v)
-    for j, a in enumerate("xyz"):
-        ex.real_initial_value(li, lv[f"pad.normal.{a}"], float(rest.direction[j]))
-    ex.real_initial_value(li, lv["pad.normal_force"], demand(0.0))
-    manipulator = CosimManipulator.create_override()
-    ex.add_manipulator(manipulator=manipulator)
-    obs = CosimObserver.create_last_value()
-    ex.add_observer(observer=obs)
-    n = int(round(stop_time / dt))
-    rec = {"time": [], "demand": []}
-    rec.update({f"leg.{k}": [] for k in leg_record})
-    rec.update({f"pedal.{k}": [] for k in pedal_record})
-    lrefs = [lv[k] for k in leg_record]
-    prefs = [pv[k] for k in pedal_record]
-    for k in range(n):
-        t = k * dt
-        manipulator.slave_real_values(li, [lv["pad.normal_force"]], [demand(t)])
-        if not ex.step():
-            raise RuntimeError(f"libcosim step failed at t = {t:.4f} s: {ex.status()}")
-        rec["time"].append(ex.status().current_time * 1e-9)
-        rec["demand"].append(demand(t))
-        for name, v in zip(leg_record, obs.last_real_values(li, lrefs)):
-            rec[f"leg.{name}"].append(v)
-        for name, v in zip(pedal_record, obs.last_real_values(pi, prefs)):
-            rec[f"pedal.{name}"].append(v)
-    st = ex.status()
-    out = {k: np.asarray(v) for k, v in rec.items()}
-    out["ok"] = st.error_code == 0 and st.state != CosimExecutionState.ERROR.value
-    out["status"] = st
-    out["connections"] = len(connections)
-    del ex, obs, manipulator, leg, pedal
-    return out
-
-
 def main(argv: list[str] | None = None) -> int:
     """Run the loop once and save the record (``--out run.npz``): the libcosim master runs
     this way in a process of its own in the tests (libcosim's and lxml's copies of libxml2
@@ -362,7 +303,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", help="save the record here (.npz)")
     a = ap.parse_args(argv)
     demand = Demand(presses=a.presses, hold=a.hold, rest=a.rest)
-    run = run_fmpy_loop if a.master == "fmpy" else run_libcosim_loop
+    if a.master == "fmpy":
+        run = run_fmpy_loop
+    else:
+        from myofmu_tools.pedal.cosim import run_libcosim_loop as run
     rec = run(a.fmu, a.pedal, demand, dt=a.dt)
     print(summary(rec))
     if a.out:

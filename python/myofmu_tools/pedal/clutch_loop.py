@@ -18,6 +18,9 @@ it (0.6 s), rest 3 s, ten times. Two FMUs in an fmpy master loop (myofmu_tools.p
 The driver's demand rises to 200 N, a little more than the spring's 187.5 N at the floor, so the
 pedal goes home and stays there while held.
 
+The open-loop press with a prescribed pedal travel (one FMU, the right leg, one press) is
+pedal.clutch_pedal (myofmu-clutch-pedal); its docstring says how the two differ.
+
 Writes
   OUT/clutch_loop.csv   every recorded value at every step (leg, pedal, demand)
   OUT/clutch_loop.png   pedal travel and forces; the demand as a percent of the leg's maximum;

@@ -1,4 +1,12 @@
-"""Main job: run myofmu on the bundled clutch-pedal motion and write a CSV and a plot.
+"""One clutch press, open loop: run myofmu on the bundled clutch-pedal motion, write a CSV and a plot.
+
+How it differs from pedal.clutch_loop (the main job): here the pedal's travel is prescribed
+(one minimum-jerk press) and its spring force is an input of the leg, so nothing the leg does
+moves the pedal; one FMU (the right leg) run by fmpy over an input table, one press, no
+fatigue. clutch_loop is the closed loop: the left leg and a second FMU, the pedal with its own
+dynamics, which moves under the force the leg chooses, over many presses with fatigue. Neither
+is a case of the other (different pedal, leg, inputs and master), so both stay; this one is
+the earlier main job, and the quick check of the contact inputs (tests/python/test_scripts.py).
 
     .venv/bin/myofmu-clutch-pedal [--fmu target/fmu/myofmu.fmu] [--out out] [--dt 0.001]
 

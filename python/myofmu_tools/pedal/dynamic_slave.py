@@ -1,5 +1,9 @@
 """The clutch pedal with its own dynamics as a PythonFMU co-simulation slave (the closed loop).
 
+How it differs from pedal.spring_slave (ClutchPedal): that pedal's travel is prescribed and it
+hands the leg its spring force; this one takes the leg's foot force and moves under it (its
+dynamics, pedal.dynamics), so the two FMUs close the loop (pedal.loop, pedal.cosim).
+
 myofmu_tools.pedal.build builds it (``build_dynamic_pedal_fmu``): this file becomes the FMU's
 slave module DynamicPedal.py, with the package files of build.PACKED (myofmu_tools/__init__.py,
 pedal/{__init__,clutch_motion,dynamics,slave_variables}.py) packed beside it. The dynamics are :mod:`myofmu_tools.pedal.dynamics`.

@@ -1,5 +1,13 @@
 """A spring clutch pedal with the driver's right foot on it, as a PythonFMU co-simulation slave.
 
+How it differs from pedal.dynamic_slave (DynamicPedal): this pedal is kinematic, its travel a
+prescribed function of time (its parameters), and it outputs the spring force for the leg to
+take as its foot load; the leg cannot move it (open loop: pedal.cosim.run_cosim). DynamicPedal
+has mass, a progressive spring, damping and stops, takes the foot's force as its input and
+moves under it (closed loop), and can get and set its FMU state. Both output the same contact
+point and pitch, but neither is a case of the other: one FMU module holds one slave class
+(PythonFMU builds the FMU from the module), so they are two.
+
 It is the partner FMU of myofmu in the libcosimpy test (tests/python/test_cosim.py) and in
 myofmu_tools.pedal.cosim. myofmu_tools.pedal.build builds it with PythonFMU: this file
 becomes the FMU's slave module ClutchPedal.py, and the package files of build.PACKED (the

@@ -3,7 +3,8 @@ moves, the leg follows through its task-space input.
 
 The pedal is myofmu_tools.pedal.dynamic_slave (mass, progressive spring, damping, stops); the
 leg runs motion_input = 1 and foot_load = 1 with the driver's demand N(t) as the scenario. In
-an fmpy Gauss-Seidel loop and in libcosim (its own process: see pedal_loop.main):
+an fmpy Gauss-Seidel loop and in libcosim (pedal.cosim's master, in its own process: see
+pedal.loop.main):
 
 * the work the foot does on the pad, summed by the master from the leg's output force and the
   pad's travel, equals what the pedal stored plus what it dissipated, within 1 %, at the end of
@@ -12,7 +13,6 @@ an fmpy Gauss-Seidel loop and in libcosim (its own process: see pedal_loop.main)
 * rolling both FMUs back with fmi2Get/SetFMUstate replays every recorded value bit for bit.
 """
 import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -20,6 +20,7 @@ import pytest
 from myofmu_tools.pedal import clutch_motion as cm
 from myofmu_tools.pedal import loop as pl
 from myofmu_tools.pedal.dynamics import Pedal, PedalParameters
+from conftest import command
 
 DEMAND = pl.Demand(presses=1, press=0.6, hold=0.8, release=0.6, rest=0.6)
 
@@ -121,7 +122,7 @@ def test_other_step_sizes_keep_the_balance_and_the_contact(fmu_path, dynamic_ped
 
 def test_libcosim_runs_the_same_loop(fmu_path, dynamic_pedal_fmu, tmp_path, loop):
     out = tmp_path / "libcosim.npz"
-    r = subprocess.run([sys.executable, "-m", "myofmu_tools.pedal.loop", "--fmu", str(fmu_path),
+    r = subprocess.run([command("myofmu-pedal-loop"), "--fmu", str(fmu_path),
                         "--pedal", str(dynamic_pedal_fmu), "--master", "libcosim",
                         "--hold", str(DEMAND.hold), "--rest", str(DEMAND.rest),
                         "--out", str(out)], capture_output=True, text=True, timeout=600)

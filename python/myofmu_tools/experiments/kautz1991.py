@@ -1,6 +1,6 @@
 """The pedal forces of Kautz et al. (1991) as the pedalling script's profiles.
 
-    python -m myofmu_tools.experiments.kautz1991 Kautz1991a.csv Kautz1991b.csv [--out data/pedal_forces]
+    .venv/bin/myofmu-kautz1991 Kautz1991a.csv Kautz1991b.csv [--out data/pedal_forces]
 
 Kautz SA, Feltner ME, Coyle EF, Baylor AM (1991). The pedaling technique of elite endurance
 cyclists: changes with increasing workload at constant cadence. Int J Sport Biomech 7(1):

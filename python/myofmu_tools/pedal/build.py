@@ -2,7 +2,7 @@
 myofmu_tools.pedal.spring_slave) and the pedal with its own dynamics (DynamicPedal.fmu, the slave
 myofmu_tools.pedal.dynamic_slave, which can get and set its FMU state).
 
-    .venv/bin/python -m myofmu_tools.pedal.build [DEST_DIR]      (default: target/pedal_fmu)
+    .venv/bin/myofmu-build-pedal [DEST_DIR]      (default: target/pedal_fmu)
 
 The FMU runs its Python code in the Python of the process that loads it (fmpy, libcosimpy),
 which must have numpy. Importable as ``build_pedal_fmu(dest) -> Path`` and

@@ -420,7 +420,7 @@ def input_names() -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Print the default motion's start and end (``python -m myofmu_tools.pedal.clutch_motion``)."""
+    """Print the default motion's start and end (``.venv/bin/myofmu-clutch-motion``)."""
     import argparse
 
     ap = argparse.ArgumentParser(description="The bundled clutch-pedal motion: its start and end.")

@@ -27,7 +27,7 @@ each FMU sees the other's outputs one communication step late. The pairs:
       pedal  contact.* (12), pad.normal.* (3)   ->  leg inputs
       leg    foot.applied_force.* (3)           ->  pedal inputs
 
-  ``python -m myofmu_tools.pedal.loop --master libcosim`` runs it in a process of its own.
+  ``myofmu-pedal-loop --master libcosim`` runs it in a process of its own.
 """
 from __future__ import annotations
 

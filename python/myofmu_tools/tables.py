@@ -1,6 +1,6 @@
 """Tables as files: the one CSV writer of the Python side, and the CSV and .sto readers.
 
-Needs numpy only (opensim_bounds writes through it from an OpenSim Python).
+Needs numpy only (opensim.bounds writes through it from an OpenSim Python).
 """
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Drive the myofmu FMU from Python with fmpy's FMU2Slave: a small co-simulation master.
 
-Used by the main job (clutch_pedal), the benchmark (bench_fmpy) and the pytest tests.
+Used by the pedal jobs and loops, the experiments, the benchmark (bench.fmpy_step) and the pytest tests.
 
     from myofmu_tools.fmu.runner import LegFMU, run_table
     with LegFMU("target/fmu/myofmu.fmu") as leg:

@@ -74,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         print(plot(a.dir))
     except ImportError:
-        print("plot_fatigue needs matplotlib (pip install matplotlib)")
+        print("myofmu-plot-fatigue needs matplotlib (pip install matplotlib)")
         return 1
     return 0
 

@@ -12,6 +12,12 @@ if [ ! -x .venv/bin/python ]; then
     echo "error: no .venv; run scripts/setup.sh first" >&2
     exit 2
 fi
+# The Python commands are the package's entry points (pyproject.toml); a .venv made before
+# them has the package but not the commands.
+if [ ! -x .venv/bin/myofmu-clutch-loop ]; then
+    echo "error: .venv has no myofmu-* commands; run scripts/setup.sh again (pip install -e .)" >&2
+    exit 2
+fi
 
 printf "\n== cargo test --release --workspace\n"
 # Tests that cannot run for want of data or tools (../shared, OpenSim, a legacy model) append

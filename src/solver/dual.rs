@@ -248,28 +248,15 @@ impl DualSolver {
         status
     }
 
+    /// The Newton iteration on the multipliers; each phase is a method below, named for what
+    /// it computes. The phases are called once per iteration and inlined, so the compiled
+    /// loop is the one the single function was.
     fn solve_inner<C: SeparableCost>(&mut self, prob: &Problem, cost: &C) -> Status {
         let (n, m) = (prob.n, prob.m);
-        self.info = SolveInfo::default();
-        if n > self.n_cap
-            || m > self.m_cap
-            || cost.len() != n
-            || prob.validate().is_err()
-            || cost.validate().is_err()
-        {
-            self.shape = None;
-            return Status::InvalidInput;
+        if let Err(status) = self.start(prob, cost) {
+            return status;
         }
         let st = self.settings;
-        let warm = st.warm_start
-            && self.shape == Some((n, m))
-            && self.lambda[..m].iter().all(|v| v.is_finite());
-        if !warm {
-            self.lambda[..m].iter_mut().for_each(|v| *v = 0.0);
-        }
-        self.shape = Some((n, m));
-        self.info.warm_started = warm;
-
         let (lo, hi) = (prob.lower, prob.upper);
         let b = prob.b;
         let disk = prob.disk;
@@ -281,36 +268,7 @@ impl DualSolver {
 
         let mut iter = 0u32;
         loop {
-            // Pass 1: s = Aᵀλ, x(λ), D, r = b − A x, and |A||x| for the relative tolerance.
-            let lambda = &self.lambda[..m];
-            let r = &mut self.r[..m];
-            let row_abs = &mut self.row_abs[..m];
-            r.copy_from_slice(b);
-            row_abs.iter_mut().for_each(|v| *v = 0.0);
-            for i in 0..n {
-                let col = prob.column(i);
-                let si = dot(col, lambda);
-                self.s[i] = si;
-                if let Some(d) = disk.filter(|_| Disk::holds_var(disk, i)) {
-                    // The pair is minimised together once both its s are known.
-                    if i == d.first + 1 {
-                        let (u, j) = disk_argmin(cost, d, self.s[d.first], si);
-                        self.disk_j = j;
-                        for (k, uk) in [(d.first, u[0]), (i, u[1])] {
-                            self.x[k] = uk;
-                            self.dxds[k] = 0.0;
-                            subtract_column(r, row_abs, prob.column(k), uk);
-                        }
-                    }
-                    continue;
-                }
-                let (xi, di) = cost.argmin(i, si, lo[i], hi[i]);
-                self.x[i] = xi;
-                self.dxds[i] = di;
-                subtract_column(r, row_abs, col, xi);
-            }
-            let res = r.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
-            let scale = row_abs.iter().fold(b_inf, |acc, v| acc.max(*v));
+            let (res, scale) = self.lagrangian_minimiser(prob, cost, b_inf);
             self.info.primal_residual = res;
             self.info.iterations = iter;
             if !res.is_finite() {
@@ -331,84 +289,12 @@ impl DualSolver {
                 return Status::MaxIterations;
             }
 
-            // Pass 2: H = A D Aᵀ (lower triangle), only free columns contribute.
-            let h = &mut self.h[..m * m];
-            h.iter_mut().for_each(|v| *v = 0.0);
-            for i in 0..n {
-                let di = self.dxds[i];
-                if di > 0.0 {
-                    let col = prob.column(i);
-                    for (k, &ak) in col.iter().enumerate() {
-                        let dk = di * ak;
-                        if dk != 0.0 {
-                            // Muscle columns are sparse (1-3 coordinates): skip zero rows.
-                            let hk = &mut h[k * m + k..k * m + m];
-                            for (hj, &aj) in hk.iter_mut().zip(&col[k..]) {
-                                *hj += dk * aj;
-                            }
-                        }
-                    }
-                }
-            }
-            if let Some(d) = disk {
-                // The pair's 2 × 2 block: Σ_ab J_ab a_a a_bᵀ.
-                let (c0, c1) = (prob.column(d.first), prob.column(d.first + 1));
-                let [j00, j01, j11] = self.disk_j;
-                for k in 0..m {
-                    let (p0, p1) = (j00 * c0[k] + j01 * c1[k], j01 * c0[k] + j11 * c1[k]);
-                    if p0 != 0.0 || p1 != 0.0 {
-                        let hk = &mut h[k * m + k..k * m + m];
-                        for ((hj, &a0), &a1) in hk.iter_mut().zip(&c0[k..]).zip(&c1[k..]) {
-                            *hj += p0 * a0 + p1 * a1;
-                        }
-                    }
-                }
-            }
-            let max_diag = (0..m).fold(0.0f64, |acc, k| acc.max(h[k * m + k]));
-            // All variables clamped (or A = 0): fall back to gradient ascent, dλ = r.
-            let mut mu = if max_diag > 0.0 {
-                st.reg_rel * max_diag
-            } else {
-                1.0
-            };
-            let mut factored = false;
-            for _ in 0..6 {
-                let hf = &mut self.hf[..m * m];
-                hf.copy_from_slice(&self.h[..m * m]);
-                for k in 0..m {
-                    hf[k * m + k] += mu;
-                }
-                if cholesky_factor(hf, m) {
-                    factored = true;
-                    break;
-                }
-                mu = (mu * 1e3).max(1e-12 * max_diag);
-            }
-            if !factored {
+            self.assemble_hessian(prob);
+            if !self.newton_direction(m) {
                 return Status::NumericalError;
             }
-            let dl = &mut self.dlambda[..m];
-            dl.copy_from_slice(&self.r[..m]);
-            cholesky_solve(&self.hf[..m * m], m, dl);
-            // Iterative refinement against the unshifted H: recovers the exact Newton step
-            // where μ is comparable to small eigenvalues (nearly dependent rows), and is
-            // harmless where H is singular (the shifted solve bounds each correction).
-            for _ in 0..REFINE_STEPS {
-                let e = &mut self.rp[..m];
-                e.copy_from_slice(&self.r[..m]);
-                sym_lower_mul_sub(&self.h[..m * m], m, dl, e);
-                cholesky_solve(&self.hf[..m * m], m, e);
-                for (d, v) in dl.iter_mut().zip(e.iter()) {
-                    *d += v;
-                }
-            }
-
-            // c = Aᵀ dλ: along the ray, s(t) = s + t c, so each line-search trial is O(n).
+            let bd = self.ray_slopes(prob);
             let dl = &self.dlambda[..m];
-            for i in 0..n {
-                self.c[i] = dot(prob.column(i), dl);
-            }
-            let bd = dot(b, dl);
             let (s, c) = (&self.s[..n], &self.c[..n]);
             // ψ(t) = d/dt g(λ + t dλ) = bᵀdλ − cᵀx(s + t c), nonincreasing in t.
             let psi0 = dot(&self.r[..m], dl);
@@ -425,84 +311,10 @@ impl DualSolver {
             // when the full step is exact along its ray (ψ(1) ≈ 0: for the quadratic, the
             // active set holds, so x_p is the solution and the solve ends one pass early), or
             // once the iteration has stalled at the floor.
-            if exact || (iter > 0 && (prev_exact || res >= 0.25 * res_prev)) {
-                let mut ok = true;
-                for i in 0..n {
-                    if Disk::holds_var(disk, i) {
-                        continue;
-                    }
-                    let (x1, _) = cost.argmin(i, s[i] + c[i], lo[i], hi[i]);
-                    let di = self.dxds[i];
-                    let xi = if di > 0.0 {
-                        let sigma: f64 = prob
-                            .column(i)
-                            .iter()
-                            .zip(&self.lambda[..m])
-                            .zip(dl)
-                            .map(|((a, l), d)| a.abs() * (l.abs() + d.abs()))
-                            .sum();
-                        let xi = self.x[i] + di * c[i];
-                        ok &= xi >= lo[i]
-                            && xi <= hi[i]
-                            && (xi - x1).abs() <= POLISH_TOL * di * sigma + f64::MIN_POSITIVE;
-                        xi
-                    } else {
-                        ok &= x1 == self.x[i];
-                        x1
-                    };
-                    self.xp[i] = xi;
-                    if !ok {
-                        break;
-                    }
-                }
-                if let Some(d) = disk.filter(|_| ok) {
-                    // The pair's first-order update J c, pulled back onto the circle if it
-                    // leaves the disk, accepted on the same terms: x(λ + dλ) up to rounding.
-                    let (f, g) = (d.first, d.first + 1);
-                    let (u1, _) = disk_argmin(cost, d, s[f] + c[f], s[g] + c[g]);
-                    let [j00, j01, j11] = self.disk_j;
-                    let mut xp = [
-                        self.x[f] + j00 * c[f] + j01 * c[g],
-                        self.x[g] + j01 * c[f] + j11 * c[g],
-                    ];
-                    let norm = xp[0].hypot(xp[1]);
-                    if norm > d.radius {
-                        xp = [xp[0] * d.radius / norm, xp[1] * d.radius / norm];
-                    }
-                    let sigma: f64 = [f, g]
-                        .iter()
-                        .flat_map(|&k| prob.column(k).iter())
-                        .zip(self.lambda[..m].iter().chain(&self.lambda[..m]))
-                        .zip(dl.iter().chain(dl))
-                        .map(|((a, l), d)| a.abs() * (l.abs() + d.abs()))
-                        .sum();
-                    let jmax = j00.abs().max(j11.abs());
-                    let close = (xp[0] - u1[0]).hypot(xp[1] - u1[1]);
-                    ok = close <= POLISH_TOL * jmax * sigma + f64::MIN_POSITIVE;
-                    (self.xp[f], self.xp[g]) = (xp[0], xp[1]);
-                }
-                if ok {
-                    let rp = &mut self.rp[..m];
-                    rp.copy_from_slice(b);
-                    for i in 0..n {
-                        let col = prob.column(i);
-                        let xi = self.xp[i];
-                        for (rj, &aj) in rp.iter_mut().zip(col) {
-                            *rj -= aj * xi;
-                        }
-                    }
-                    let res_p = rp.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
-                    if res_p <= tol {
-                        self.x[..n].copy_from_slice(&self.xp[..n]);
-                        for (l, d) in self.lambda[..m].iter_mut().zip(dl) {
-                            *l += d;
-                        }
-                        self.info.primal_residual = res_p;
-                        self.info.iterations = iter + 1;
-                        self.info.objective = objective(cost, &self.x[..n], disk);
-                        return Status::Solved;
-                    }
-                }
+            if (exact || (iter > 0 && (prev_exact || res >= 0.25 * res_prev)))
+                && self.polish(prob, cost, tol, iter)
+            {
+                return Status::Solved;
             }
             if !(psi0.is_finite() && psi0 > 0.0) {
                 // No ascent direction left (rounding-level residual on a near-singular H, or
@@ -512,47 +324,357 @@ impl DualSolver {
             }
             prev_exact = exact;
             res_prev = res;
-            let t = if psi1 >= 0.0 {
-                // Still ascending at the Newton point. If it ascends forever, the dual is
-                // unbounded along dλ: that is the infeasibility certificate. Checked only when
-                // the ascent is still substantial (along an unbounded ray ψ stays ≥ ψ(∞) > 0,
-                // and the final MaxIterations check catches the rest).
-                if psi1 > 0.1 * psi0 && certificate(prob, dl, c, st, b_inf) {
-                    return Status::Infeasible;
-                }
-                if !rows_checked && psi1 > 0.1 * psi0 {
-                    rows_checked = true;
-                    if row_ranges_exclude_b(prob, st, b_inf) {
-                        return Status::Infeasible;
-                    }
-                }
-                1.0
-            } else if psi1 >= -LS_TOL * psi0 {
-                1.0
-            } else {
-                let exact = piecewise_linear_root(cost, s, c, lo, hi, disk, psi0, &mut self.events);
-                let (t, evals) = match exact {
-                    Some(t) => (t, 0),
-                    None => line_search(
-                        cost,
-                        s,
-                        c,
-                        lo,
-                        hi,
-                        disk,
-                        bd,
-                        (psi0, psi1, dpsi1),
-                        st.max_linesearch,
-                    ),
-                };
-                self.info.linesearch_evals += evals;
-                t
+            let t = match self.step_length(
+                prob,
+                cost,
+                (psi0, psi1, dpsi1),
+                bd,
+                b_inf,
+                &mut rows_checked,
+            ) {
+                Ok(t) => t,
+                Err(status) => return status,
             };
+            let dl = &self.dlambda[..m];
             for (l, d) in self.lambda[..m].iter_mut().zip(dl) {
                 *l += t * d;
             }
             iter += 1;
         }
+    }
+
+    /// Checks the shape and the data, and sets the starting multipliers: the previous
+    /// solve's (warm start, same shape, finite) or zero. `Err` ends the solve.
+    #[inline(always)]
+    fn start<C: SeparableCost>(&mut self, prob: &Problem, cost: &C) -> Result<(), Status> {
+        let (n, m) = (prob.n, prob.m);
+        self.info = SolveInfo::default();
+        if n > self.n_cap
+            || m > self.m_cap
+            || cost.len() != n
+            || prob.validate().is_err()
+            || cost.validate().is_err()
+        {
+            self.shape = None;
+            return Err(Status::InvalidInput);
+        }
+        let st = self.settings;
+        let warm = st.warm_start
+            && self.shape == Some((n, m))
+            && self.lambda[..m].iter().all(|v| v.is_finite());
+        if !warm {
+            self.lambda[..m].iter_mut().for_each(|v| *v = 0.0);
+        }
+        self.shape = Some((n, m));
+        self.info.warm_started = warm;
+        Ok(())
+    }
+
+    /// Pass 1: s = Aᵀλ, the Lagrangian minimiser x(λ) with its slopes D, the residual
+    /// r = b − A x and |A||x|. Returns (‖r‖∞, the scale of the relative tolerance).
+    #[inline(always)]
+    fn lagrangian_minimiser<C: SeparableCost>(
+        &mut self,
+        prob: &Problem,
+        cost: &C,
+        b_inf: f64,
+    ) -> (f64, f64) {
+        let (n, m) = (prob.n, prob.m);
+        let (lo, hi) = (prob.lower, prob.upper);
+        let b = prob.b;
+        let disk = prob.disk;
+        let lambda = &self.lambda[..m];
+        let r = &mut self.r[..m];
+        let row_abs = &mut self.row_abs[..m];
+        r.copy_from_slice(b);
+        row_abs.iter_mut().for_each(|v| *v = 0.0);
+        for i in 0..n {
+            let col = prob.column(i);
+            let si = dot(col, lambda);
+            self.s[i] = si;
+            if let Some(d) = disk.filter(|_| Disk::holds_var(disk, i)) {
+                // The pair is minimised together once both its s are known.
+                if i == d.first + 1 {
+                    let (u, j) = disk_argmin(cost, d, self.s[d.first], si);
+                    self.disk_j = j;
+                    for (k, uk) in [(d.first, u[0]), (i, u[1])] {
+                        self.x[k] = uk;
+                        self.dxds[k] = 0.0;
+                        subtract_column(r, row_abs, prob.column(k), uk);
+                    }
+                }
+                continue;
+            }
+            let (xi, di) = cost.argmin(i, si, lo[i], hi[i]);
+            self.x[i] = xi;
+            self.dxds[i] = di;
+            subtract_column(r, row_abs, col, xi);
+        }
+        let res = r.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
+        let scale = row_abs.iter().fold(b_inf, |acc, v| acc.max(*v));
+        (res, scale)
+    }
+
+    /// Pass 2: H = A D Aᵀ (lower triangle); only free columns and the disk pair contribute.
+    #[inline(always)]
+    fn assemble_hessian(&mut self, prob: &Problem) {
+        let (n, m) = (prob.n, prob.m);
+        let h = &mut self.h[..m * m];
+        h.iter_mut().for_each(|v| *v = 0.0);
+        for i in 0..n {
+            let di = self.dxds[i];
+            if di > 0.0 {
+                let col = prob.column(i);
+                for (k, &ak) in col.iter().enumerate() {
+                    let dk = di * ak;
+                    if dk != 0.0 {
+                        // Muscle columns are sparse (1-3 coordinates): skip zero rows.
+                        let hk = &mut h[k * m + k..k * m + m];
+                        for (hj, &aj) in hk.iter_mut().zip(&col[k..]) {
+                            *hj += dk * aj;
+                        }
+                    }
+                }
+            }
+        }
+        if let Some(d) = prob.disk {
+            // The pair's 2 × 2 block: Σ_ab J_ab a_a a_bᵀ.
+            let (c0, c1) = (prob.column(d.first), prob.column(d.first + 1));
+            let [j00, j01, j11] = self.disk_j;
+            for k in 0..m {
+                let (p0, p1) = (j00 * c0[k] + j01 * c1[k], j01 * c0[k] + j11 * c1[k]);
+                if p0 != 0.0 || p1 != 0.0 {
+                    let hk = &mut h[k * m + k..k * m + m];
+                    for ((hj, &a0), &a1) in hk.iter_mut().zip(&c0[k..]).zip(&c1[k..]) {
+                        *hj += p0 * a0 + p1 * a1;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The Newton step dλ = (H + μI)⁻¹ r, μ raised until the Cholesky factor exists, then
+    /// refined against the unshifted H. False if no shift up to the limit factors.
+    #[inline(always)]
+    fn newton_direction(&mut self, m: usize) -> bool {
+        let st = self.settings;
+        let h = &self.h[..m * m];
+        let max_diag = (0..m).fold(0.0f64, |acc, k| acc.max(h[k * m + k]));
+        // All variables clamped (or A = 0): fall back to gradient ascent, dλ = r.
+        let mut mu = if max_diag > 0.0 {
+            st.reg_rel * max_diag
+        } else {
+            1.0
+        };
+        let mut factored = false;
+        for _ in 0..6 {
+            let hf = &mut self.hf[..m * m];
+            hf.copy_from_slice(&self.h[..m * m]);
+            for k in 0..m {
+                hf[k * m + k] += mu;
+            }
+            if cholesky_factor(hf, m) {
+                factored = true;
+                break;
+            }
+            mu = (mu * 1e3).max(1e-12 * max_diag);
+        }
+        if !factored {
+            return false;
+        }
+        let dl = &mut self.dlambda[..m];
+        dl.copy_from_slice(&self.r[..m]);
+        cholesky_solve(&self.hf[..m * m], m, dl);
+        // Iterative refinement against the unshifted H: recovers the exact Newton step
+        // where μ is comparable to small eigenvalues (nearly dependent rows), and is
+        // harmless where H is singular (the shifted solve bounds each correction).
+        for _ in 0..REFINE_STEPS {
+            let e = &mut self.rp[..m];
+            e.copy_from_slice(&self.r[..m]);
+            sym_lower_mul_sub(&self.h[..m * m], m, dl, e);
+            cholesky_solve(&self.hf[..m * m], m, e);
+            for (d, v) in dl.iter_mut().zip(e.iter()) {
+                *d += v;
+            }
+        }
+        true
+    }
+
+    /// c = Aᵀ dλ: along the ray, s(t) = s + t c, so each line-search trial is O(n).
+    /// Returns bᵀdλ.
+    #[inline(always)]
+    fn ray_slopes(&mut self, prob: &Problem) -> f64 {
+        let dl = &self.dlambda[..prob.m];
+        for i in 0..prob.n {
+            self.c[i] = dot(prob.column(i), dl);
+        }
+        dot(prob.b, dl)
+    }
+
+    /// The primal polish (see its call): the first-order point x + D·Aᵀdλ, accepted with
+    /// λ + dλ when it is x(λ + dλ) up to rounding and its residual meets `tol`. True if
+    /// accepted, with x, λ and the info set.
+    #[inline(always)]
+    fn polish<C: SeparableCost>(&mut self, prob: &Problem, cost: &C, tol: f64, iter: u32) -> bool {
+        let (n, m) = (prob.n, prob.m);
+        if !self.polished_point(prob, cost) {
+            return false;
+        }
+        let rp = &mut self.rp[..m];
+        rp.copy_from_slice(prob.b);
+        for i in 0..n {
+            let col = prob.column(i);
+            let xi = self.xp[i];
+            for (rj, &aj) in rp.iter_mut().zip(col) {
+                *rj -= aj * xi;
+            }
+        }
+        let res_p = rp.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
+        if res_p <= tol {
+            self.x[..n].copy_from_slice(&self.xp[..n]);
+            for (l, d) in self.lambda[..m].iter_mut().zip(&self.dlambda[..m]) {
+                *l += d;
+            }
+            self.info.primal_residual = res_p;
+            self.info.iterations = iter + 1;
+            self.info.objective = objective(cost, &self.x[..n], prob.disk);
+            return true;
+        }
+        false
+    }
+
+    /// The polished point into `xp`; false as soon as a variable's first-order update is not
+    /// x(λ + dλ) up to rounding (another active set, or curvature beyond rounding).
+    #[inline(always)]
+    fn polished_point<C: SeparableCost>(&mut self, prob: &Problem, cost: &C) -> bool {
+        let (n, m) = (prob.n, prob.m);
+        let (lo, hi) = (prob.lower, prob.upper);
+        let disk = prob.disk;
+        let dl = &self.dlambda[..m];
+        let (s, c) = (&self.s[..n], &self.c[..n]);
+        let mut ok = true;
+        for i in 0..n {
+            if Disk::holds_var(disk, i) {
+                continue;
+            }
+            let (x1, _) = cost.argmin(i, s[i] + c[i], lo[i], hi[i]);
+            let di = self.dxds[i];
+            let xi = if di > 0.0 {
+                let sigma: f64 = prob
+                    .column(i)
+                    .iter()
+                    .zip(&self.lambda[..m])
+                    .zip(dl)
+                    .map(|((a, l), d)| a.abs() * (l.abs() + d.abs()))
+                    .sum();
+                let xi = self.x[i] + di * c[i];
+                ok &= xi >= lo[i]
+                    && xi <= hi[i]
+                    && (xi - x1).abs() <= POLISH_TOL * di * sigma + f64::MIN_POSITIVE;
+                xi
+            } else {
+                ok &= x1 == self.x[i];
+                x1
+            };
+            self.xp[i] = xi;
+            if !ok {
+                break;
+            }
+        }
+        if let Some(d) = disk.filter(|_| ok) {
+            ok = self.polished_disk_pair(prob, cost, d);
+        }
+        ok
+    }
+
+    /// The disk pair's first-order update J c into `xp`, pulled back onto the circle if it
+    /// leaves the disk, accepted on the same terms: x(λ + dλ) up to rounding.
+    #[inline(always)]
+    fn polished_disk_pair<C: SeparableCost>(&mut self, prob: &Problem, cost: &C, d: Disk) -> bool {
+        let m = prob.m;
+        let dl = &self.dlambda[..m];
+        let (s, c) = (&self.s, &self.c);
+        let (f, g) = (d.first, d.first + 1);
+        let (u1, _) = disk_argmin(cost, d, s[f] + c[f], s[g] + c[g]);
+        let [j00, j01, j11] = self.disk_j;
+        let mut xp = [
+            self.x[f] + j00 * c[f] + j01 * c[g],
+            self.x[g] + j01 * c[f] + j11 * c[g],
+        ];
+        let norm = xp[0].hypot(xp[1]);
+        if norm > d.radius {
+            xp = [xp[0] * d.radius / norm, xp[1] * d.radius / norm];
+        }
+        let sigma: f64 = [f, g]
+            .iter()
+            .flat_map(|&k| prob.column(k).iter())
+            .zip(self.lambda[..m].iter().chain(&self.lambda[..m]))
+            .zip(dl.iter().chain(dl))
+            .map(|((a, l), d)| a.abs() * (l.abs() + d.abs()))
+            .sum();
+        let jmax = j00.abs().max(j11.abs());
+        let close = (xp[0] - u1[0]).hypot(xp[1] - u1[1]);
+        let ok = close <= POLISH_TOL * jmax * sigma + f64::MIN_POSITIVE;
+        (self.xp[f], self.xp[g]) = (xp[0], xp[1]);
+        ok
+    }
+
+    /// The step along dλ: 1 while the full step still ascends (after the infeasibility
+    /// checks) or lands on the maximiser, else the root of ψ on (0, 1). `Err` when the
+    /// still-ascending ray certifies infeasibility.
+    #[inline(always)]
+    fn step_length<C: SeparableCost>(
+        &mut self,
+        prob: &Problem,
+        cost: &C,
+        (psi0, psi1, dpsi1): (f64, f64, f64),
+        bd: f64,
+        b_inf: f64,
+        rows_checked: &mut bool,
+    ) -> Result<f64, Status> {
+        let (n, m) = (prob.n, prob.m);
+        let st = self.settings;
+        let (lo, hi) = (prob.lower, prob.upper);
+        let disk = prob.disk;
+        let dl = &self.dlambda[..m];
+        let (s, c) = (&self.s[..n], &self.c[..n]);
+        let t = if psi1 >= 0.0 {
+            // Still ascending at the Newton point. If it ascends forever, the dual is
+            // unbounded along dλ: that is the infeasibility certificate. Checked only when
+            // the ascent is still substantial (along an unbounded ray ψ stays ≥ ψ(∞) > 0,
+            // and the final MaxIterations check catches the rest).
+            if psi1 > 0.1 * psi0 && certificate(prob, dl, c, st, b_inf) {
+                return Err(Status::Infeasible);
+            }
+            if !*rows_checked && psi1 > 0.1 * psi0 {
+                *rows_checked = true;
+                if row_ranges_exclude_b(prob, st, b_inf) {
+                    return Err(Status::Infeasible);
+                }
+            }
+            1.0
+        } else if psi1 >= -LS_TOL * psi0 {
+            1.0
+        } else {
+            let exact = piecewise_linear_root(cost, s, c, lo, hi, disk, psi0, &mut self.events);
+            let (t, evals) = match exact {
+                Some(t) => (t, 0),
+                None => line_search(
+                    cost,
+                    s,
+                    c,
+                    lo,
+                    hi,
+                    disk,
+                    bd,
+                    (psi0, psi1, dpsi1),
+                    st.max_linesearch,
+                ),
+            };
+            self.info.linesearch_evals += evals;
+            t
+        };
+        Ok(t)
     }
 }
 

@@ -270,6 +270,70 @@ impl DualSimplex {
         let nt = n + m;
         let cscale = 1.0 + lp.c.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         let tol_d = s.tol_dual * cscale;
+        self.load_columns(lp, same);
+        info.warm_started = self.start_basis(lp, basis, s);
+        let mut since_factor = 0u32;
+        loop {
+            self.is_basic[..nt].iter_mut().for_each(|v| *v = false);
+            for k in 0..m {
+                self.is_basic[basis.basic[k]] = true;
+            }
+            self.prices(lp, basis, tol_d);
+            self.primal(lp, basis);
+            let Some((r, to_upper)) = self.leaving_row(lp, basis, s) else {
+                if since_factor > 0 {
+                    // Accept optimality only on a fresh factorisation.
+                    if !self.factor(lp, basis) {
+                        info.status = Status::MaxIterations;
+                        return info;
+                    }
+                    since_factor = 0;
+                    continue;
+                }
+                break;
+            };
+            if info.iterations >= s.max_iter {
+                info.status = Status::MaxIterations;
+                return info;
+            }
+            info.iterations += 1;
+
+            let amax = self.ratio_candidates(lp, basis, r, to_upper, s);
+            if self.cand.is_empty() {
+                info.status = Status::Infeasible;
+                return info;
+            }
+            let Some(q) = self.entering(lp, basis, (r, to_upper), amax, tol_d, s) else {
+                info.status = Status::Infeasible;
+                return info;
+            };
+            if !self.pivot(lp, basis, (r, to_upper), q) {
+                if !self.factor(lp, basis) {
+                    info.status = Status::MaxIterations;
+                    return info;
+                }
+                since_factor = 0;
+                continue;
+            }
+            since_factor += 1;
+            if since_factor >= s.refactor_every {
+                if !self.factor(lp, basis) {
+                    info.status = Status::MaxIterations;
+                    return info;
+                }
+                since_factor = 0;
+            }
+        }
+        info.objective = self.optimal_point(lp, basis);
+        info.status = Status::Solved;
+        info
+    }
+
+    /// The structural columns from `same` on, then the artificials' identity, into `cols`
+    /// (zero-padded); the multipliers reset.
+    #[inline(always)]
+    fn load_columns(&mut self, lp: &Lp, same: usize) {
+        let (m, n) = (lp.m, lp.n);
         // Element-wise into place: a stack temporary copied whole stalls on store forwarding.
         for j in same..n {
             let src = &lp.a[j * m..j * m + m];
@@ -286,9 +350,17 @@ impl DualSimplex {
         self.last_m = m;
         self.cols_ready = n;
         self.y = [0.0; MAX_ROWS];
+    }
 
+    /// The starting basis: the caller's, refactored, when warm and of this shape; else the
+    /// all-artificial one (keeping the bound flags when the warm basis was only singular).
+    /// True if warm-started.
+    #[inline(always)]
+    fn start_basis(&mut self, lp: &Lp, basis: &mut Basis, s: &SimplexSettings) -> bool {
+        let (m, n) = (lp.m, lp.n);
+        let nt = n + m;
         let warm = s.warm_start && basis.valid && basis.m == m && basis.n == n;
-        if !warm || !self.factor(lp, basis) {
+        let started = if !warm || !self.factor(lp, basis) {
             basis.m = m;
             basis.n = n;
             for k in 0..m {
@@ -301,186 +373,196 @@ impl DualSimplex {
             for k in 0..m {
                 self.binv[k][k] = 1.0;
             }
+            false
         } else {
-            info.warm_started = true;
-        }
+            true
+        };
         basis.valid = true;
-        let mut since_factor = 0u32;
-        loop {
-            self.is_basic[..nt].iter_mut().for_each(|v| *v = false);
-            for k in 0..m {
-                self.is_basic[basis.basic[k]] = true;
-            }
-            self.prices(lp, basis, tol_d);
-            self.primal(lp, basis);
-            // Leaving row: largest infeasibility² / ‖row of B⁻¹‖² (dual steepest edge).
-            let mut r = usize::MAX;
-            let mut best = 0.0;
-            let mut to_upper = false;
-            for k in 0..m {
-                let j = basis.basic[k];
-                let (l, u) = bounds(lp, j);
-                let x = self.xb[k];
-                let (viol, up) = if x < l - s.tol_primal * (1.0 + l.abs()) {
-                    (l - x, false)
-                } else if x > u + s.tol_primal * (1.0 + u.abs()) {
-                    (x - u, true)
-                } else {
-                    continue;
-                };
-                let w = dot8(&self.binv[k], &self.binv[k]);
-                let score = viol * viol / w;
-                if score > best {
-                    best = score;
-                    r = k;
-                    to_upper = up;
-                }
-            }
-            if r == usize::MAX {
-                if since_factor > 0 {
-                    // Accept optimality only on a fresh factorisation.
-                    if !self.factor(lp, basis) {
-                        info.status = Status::MaxIterations;
-                        return info;
-                    }
-                    since_factor = 0;
-                    continue;
-                }
-                break;
-            }
-            if info.iterations >= s.max_iter {
-                info.status = Status::MaxIterations;
-                return info;
-            }
-            info.iterations += 1;
+        started
+    }
 
-            // Row r of B⁻¹ A over the nonbasic, non-fixed variables; candidates of the
-            // ratio test. sgn = +1: the leaving variable drops to its upper bound.
-            self.rho = self.binv[r];
-            let sgn = if to_upper { 1.0 } else { -1.0 };
-            self.cand.clear();
-            let mut amax = 0.0f64;
-            for j in 0..nt {
-                if self.is_basic[j] {
-                    continue;
-                }
-                let (l, u) = bounds(lp, j);
-                if l == u {
-                    continue;
-                }
-                let a = dot8(&self.cols[j], &self.rho);
-                self.alpha[j] = a;
-                let sa = sgn * a;
-                let ok = if basis.at_upper[j] {
-                    sa < 0.0
-                } else {
-                    sa > 0.0
-                };
-                if ok {
-                    amax = amax.max(a.abs());
-                    let dj = if basis.at_upper[j] {
-                        (-self.d[j]).max(0.0)
-                    } else {
-                        self.d[j].max(0.0)
-                    };
-                    self.cand.push((dj / a.abs(), j));
-                }
-            }
-            let ptol = s.tol_pivot * amax.max(1e-300);
-            self.cand.retain(|&(_, j)| self.alpha[j].abs() >= ptol);
-            if self.cand.is_empty() {
-                info.status = Status::Infeasible;
-                return info;
-            }
-            // Bound-flipping ratio test: the dual objective's slope starts at the primal
-            // infeasibility and drops by |α_j|(u_j − l_j) at each breakpoint passed.
-            self.cand.sort_unstable_by(|a, b| {
-                a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal)
-            });
-            let jb = basis.basic[r];
-            let (lr, ur) = bounds(lp, jb);
-            let mut slope = if to_upper {
-                self.xb[r] - ur
+    /// Leaving row: largest infeasibility² / ‖row of B⁻¹‖² (dual steepest edge), and whether
+    /// its variable goes to its upper bound. `None` when the basis is primal feasible.
+    #[inline(always)]
+    fn leaving_row(&self, lp: &Lp, basis: &Basis, s: &SimplexSettings) -> Option<(usize, bool)> {
+        let mut r = usize::MAX;
+        let mut best = 0.0;
+        let mut to_upper = false;
+        for k in 0..lp.m {
+            let j = basis.basic[k];
+            let (l, u) = bounds(lp, j);
+            let x = self.xb[k];
+            let (viol, up) = if x < l - s.tol_primal * (1.0 + l.abs()) {
+                (l - x, false)
+            } else if x > u + s.tol_primal * (1.0 + u.abs()) {
+                (x - u, true)
             } else {
-                lr - self.xb[r]
+                continue;
             };
-            let mut k = 0;
-            let nc = self.cand.len();
-            while k < nc {
-                let j = self.cand[k].1;
-                let (l, u) = bounds(lp, j);
-                let next = slope - self.alpha[j].abs() * (u - l);
-                if next > 0.0 && k + 1 < nc {
-                    slope = next;
-                    k += 1;
-                } else {
-                    break;
-                }
+            let w = dot8(&self.binv[k], &self.binv[k]);
+            let score = viol * viol / w;
+            if score > best {
+                best = score;
+                r = k;
+                to_upper = up;
             }
-            if k + 1 == nc {
-                let j = self.cand[k].1;
-                let (l, u) = bounds(lp, j);
-                // Flipping every candidate still leaves the row infeasible: no x in the box
-                // satisfies it (Farkas).
-                if slope - self.alpha[j].abs() * (u - l)
-                    > s.tol_primal * (1.0 + lr.abs().max(ur.abs()))
-                {
-                    info.status = Status::Infeasible;
-                    return info;
-                }
-            }
-            // Among breakpoints tied with the k-th (Harris-like window), take the largest pivot.
-            let tk = self.cand[k].0;
-            let window = tk + tol_d / amax.max(1e-300);
-            let mut q = self.cand[k].1;
-            for &(t, j) in self.cand.iter().skip(k + 1) {
-                if t > window {
-                    break;
-                }
-                if self.alpha[j].abs() > self.alpha[q].abs() {
-                    q = j;
-                }
-            }
-            for kk in 0..k {
-                let j = self.cand[kk].1;
-                basis.at_upper[j] = !basis.at_upper[j];
-            }
-            // Entering column in the current basis: B⁻¹ A_q; eta update of the inverse.
-            for i in 0..m {
-                self.col[i] = dot8(&self.cols[q], &self.binv[i]);
-            }
-            let piv = self.col[r];
-            if piv.abs() < 1e-12 {
-                if !self.factor(lp, basis) {
-                    info.status = Status::MaxIterations;
-                    return info;
-                }
-                since_factor = 0;
+        }
+        (r != usize::MAX).then_some((r, to_upper))
+    }
+
+    /// Row r of B⁻¹ A over the nonbasic, non-fixed variables into `alpha`, and the
+    /// candidates of the ratio test (ratio, variable) into `cand`, pivots below the
+    /// tolerance dropped. sgn = +1: the leaving variable drops to its upper bound. Returns
+    /// the largest |α| among the candidates.
+    #[inline(always)]
+    fn ratio_candidates(
+        &mut self,
+        lp: &Lp,
+        basis: &Basis,
+        r: usize,
+        to_upper: bool,
+        s: &SimplexSettings,
+    ) -> f64 {
+        let nt = lp.n + lp.m;
+        self.rho = self.binv[r];
+        let sgn = if to_upper { 1.0 } else { -1.0 };
+        self.cand.clear();
+        let mut amax = 0.0f64;
+        for j in 0..nt {
+            if self.is_basic[j] {
                 continue;
             }
-            for c in 0..m {
-                self.binv[r][c] /= piv;
+            let (l, u) = bounds(lp, j);
+            if l == u {
+                continue;
             }
-            for i in 0..m {
-                if i != r && self.col[i] != 0.0 {
-                    let f = self.col[i];
-                    for c in 0..m {
-                        self.binv[i][c] -= f * self.binv[r][c];
-                    }
-                }
-            }
-            basis.at_upper[jb] = to_upper;
-            basis.basic[r] = q;
-            since_factor += 1;
-            if since_factor >= s.refactor_every {
-                if !self.factor(lp, basis) {
-                    info.status = Status::MaxIterations;
-                    return info;
-                }
-                since_factor = 0;
+            let a = dot8(&self.cols[j], &self.rho);
+            self.alpha[j] = a;
+            let sa = sgn * a;
+            let ok = if basis.at_upper[j] {
+                sa < 0.0
+            } else {
+                sa > 0.0
+            };
+            if ok {
+                amax = amax.max(a.abs());
+                let dj = if basis.at_upper[j] {
+                    (-self.d[j]).max(0.0)
+                } else {
+                    self.d[j].max(0.0)
+                };
+                self.cand.push((dj / a.abs(), j));
             }
         }
-        // Optimal: assemble x over the structural variables.
+        let ptol = s.tol_pivot * amax.max(1e-300);
+        self.cand.retain(|&(_, j)| self.alpha[j].abs() >= ptol);
+        amax
+    }
+
+    /// The entering variable by the bound-flipping ratio test, the candidates passed over
+    /// flipped to their other bound. `None` if flipping every candidate still leaves the
+    /// row infeasible: no x in the box satisfies it (Farkas).
+    #[inline(always)]
+    fn entering(
+        &mut self,
+        lp: &Lp,
+        basis: &mut Basis,
+        (r, to_upper): (usize, bool),
+        amax: f64,
+        tol_d: f64,
+        s: &SimplexSettings,
+    ) -> Option<usize> {
+        // Bound-flipping ratio test: the dual objective's slope starts at the primal
+        // infeasibility and drops by |α_j|(u_j − l_j) at each breakpoint passed.
+        self.cand
+            .sort_unstable_by(|a, b| a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal));
+        let jb = basis.basic[r];
+        let (lr, ur) = bounds(lp, jb);
+        let mut slope = if to_upper {
+            self.xb[r] - ur
+        } else {
+            lr - self.xb[r]
+        };
+        let mut k = 0;
+        let nc = self.cand.len();
+        while k < nc {
+            let j = self.cand[k].1;
+            let (l, u) = bounds(lp, j);
+            let next = slope - self.alpha[j].abs() * (u - l);
+            if next > 0.0 && k + 1 < nc {
+                slope = next;
+                k += 1;
+            } else {
+                break;
+            }
+        }
+        if k + 1 == nc {
+            let j = self.cand[k].1;
+            let (l, u) = bounds(lp, j);
+            if slope - self.alpha[j].abs() * (u - l) > s.tol_primal * (1.0 + lr.abs().max(ur.abs()))
+            {
+                return None;
+            }
+        }
+        // Among breakpoints tied with the k-th (Harris-like window), take the largest pivot.
+        let tk = self.cand[k].0;
+        let window = tk + tol_d / amax.max(1e-300);
+        let mut q = self.cand[k].1;
+        for &(t, j) in self.cand.iter().skip(k + 1) {
+            if t > window {
+                break;
+            }
+            if self.alpha[j].abs() > self.alpha[q].abs() {
+                q = j;
+            }
+        }
+        for kk in 0..k {
+            let j = self.cand[kk].1;
+            basis.at_upper[j] = !basis.at_upper[j];
+        }
+        Some(q)
+    }
+
+    /// Variable `q` enters in row `r`: B⁻¹ A_q, the eta update of the inverse and the basis.
+    /// False (nothing changed but `col`) if the pivot is too small to divide by.
+    #[inline(always)]
+    fn pivot(
+        &mut self,
+        lp: &Lp,
+        basis: &mut Basis,
+        (r, to_upper): (usize, bool),
+        q: usize,
+    ) -> bool {
+        let m = lp.m;
+        let jb = basis.basic[r];
+        for i in 0..m {
+            self.col[i] = dot8(&self.cols[q], &self.binv[i]);
+        }
+        let piv = self.col[r];
+        if piv.abs() < 1e-12 {
+            return false;
+        }
+        for c in 0..m {
+            self.binv[r][c] /= piv;
+        }
+        for i in 0..m {
+            if i != r && self.col[i] != 0.0 {
+                let f = self.col[i];
+                for c in 0..m {
+                    self.binv[i][c] -= f * self.binv[r][c];
+                }
+            }
+        }
+        basis.at_upper[jb] = to_upper;
+        basis.basic[r] = q;
+        true
+    }
+
+    /// Optimal: x over the structural variables, the maximisation multipliers into `y`.
+    /// Returns the objective cᵀx.
+    #[inline(always)]
+    fn optimal_point(&mut self, lp: &Lp, basis: &Basis) -> f64 {
+        let (m, n) = (lp.m, lp.n);
         for j in 0..n {
             if !self.is_basic[j] {
                 let (l, u) = bounds(lp, j);
@@ -498,9 +580,7 @@ impl DualSimplex {
         for v in &mut self.y[..m] {
             *v = -*v;
         }
-        info.objective = lp.c.iter().zip(&self.x[..n]).map(|(c, x)| c * x).sum();
-        info.status = Status::Solved;
-        info
+        lp.c.iter().zip(&self.x[..n]).map(|(c, x)| c * x).sum()
     }
 
     /// Basis inverse by Gauss-Jordan with partial pivoting; false if (nearly) singular.

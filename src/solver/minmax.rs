@@ -35,7 +35,7 @@
 
 use super::dual::{Disk, Problem};
 use super::generators::{self, SLOTS};
-use super::settings::Status;
+use super::settings::{SolveInfo, Status};
 use super::simplex::{Basis, DualSimplex, Lp, SimplexSettings, MAX_ROWS};
 
 /// Most level (Newton) iterations before giving up.
@@ -170,21 +170,10 @@ impl MinMax {
             info.status = Status::InvalidInput;
             return info;
         }
-        // Lowest level at which every box is non-empty: l_i ≤ s_i t and −s_i t ≤ u_i.
-        let mut t = 0.0f64;
-        for i in 0..n {
-            let (l, u, si) = (prob.lower[i], prob.upper[i], s[i]);
-            if si.is_finite() {
-                let need = (l.max(-u)).max(0.0);
-                if need > 0.0 {
-                    if si == 0.0 {
-                        info.status = Status::Infeasible;
-                        return info;
-                    }
-                    t = t.max(need / si);
-                }
-            }
-        }
+        let Some(mut t) = lowest_level(prob, s) else {
+            info.status = Status::Infeasible;
+            return info;
+        };
         let disk = prob.disk;
         // With a disk: one more row, its convexity Σ β + σ = 1.
         let m1 = m + usize::from(disk.is_some());
@@ -193,40 +182,16 @@ impl MinMax {
             return info;
         }
         let ne = n + 2 * m;
-        // Generators from column `gen` on, then the convexity row's slack.
-        let gen = ne;
-        let nt = if disk.is_some() { ne + SLOTS + 1 } else { ne };
-        let bscale = 1.0 + prob.b.iter().map(|v| v.abs()).sum::<f64>();
-        for j in 0..n {
-            let col = &mut self.a[j * m1..(j + 1) * m1];
-            col.iter_mut().for_each(|v| *v = 0.0);
-            if !Disk::holds_var(disk, j) {
-                col[..m].copy_from_slice(prob.column(j));
-            }
-        }
-        for k in 0..m {
-            for (sign, j) in [(1.0, n + 2 * k), (-1.0, n + 2 * k + 1)] {
-                let col = &mut self.a[j * m1..(j + 1) * m1];
-                col.iter_mut().for_each(|v| *v = 0.0);
-                col[k] = sign;
-            }
-        }
-        self.b[..m].copy_from_slice(prob.b);
-        self.c[..n].iter_mut().for_each(|v| *v = 0.0);
-        self.c[n..ne].iter_mut().for_each(|v| *v = -1.0);
-        self.lower[n..ne].iter_mut().for_each(|v| *v = 0.0);
-        if let Some(d) = disk {
-            self.b[m] = 1.0;
-            for k in 0..SLOTS {
-                self.generator(d, prob, m1, gen + k, self.warm.angles[k]);
-            }
-            let col = &mut self.a[(nt - 1) * m1..nt * m1];
-            col.iter_mut().for_each(|v| *v = 0.0);
-            col[m] = 1.0;
-            self.c[gen..nt].iter_mut().for_each(|v| *v = 0.0);
-            self.lower[gen..nt].iter_mut().for_each(|v| *v = 0.0);
-            self.upper[gen..nt].iter_mut().for_each(|v| *v = 1.0);
-        }
+        let shape = Elastic {
+            m1,
+            ne,
+            // Generators from column `gen` on, then the convexity row's slack.
+            gen: ne,
+            nt: if disk.is_some() { ne + SLOTS + 1 } else { ne },
+            bscale: 1.0 + prob.b.iter().map(|v| v.abs()).sum::<f64>(),
+        };
+        let bscale = shape.bscale;
+        self.elastic_lp(prob, shape);
         // The last step's certificate bounds this step's level from below too (any z does:
         // ψ_z(t) > 0 means no point of B(t) meets the rows); from there the levels usually
         // need one LP or two.
@@ -243,84 +208,17 @@ impl MinMax {
                 return info;
             }
             info.levels += 1;
-            // The box at level t; the elastic columns can absorb any residual of it.
-            let mut reach = bscale;
-            for i in 0..n {
-                let col = prob.column(i);
-                let norm: f64 = col.iter().map(|v| v.abs()).sum();
-                if let Some(d) = disk.filter(|_| Disk::holds_var(disk, i)) {
-                    // The pair lives in its generators.
-                    self.lower[i] = 0.0;
-                    self.upper[i] = 0.0;
-                    reach += norm * d.radius;
-                    continue;
-                }
-                let (l, u) = cap(prob.lower[i], prob.upper[i], s[i], t);
-                if !(l.is_finite() && u.is_finite()) {
-                    info.status = Status::InvalidInput;
-                    return info;
-                }
-                self.lower[i] = l;
-                self.upper[i] = u;
-                reach += norm * l.abs().max(u.abs());
+            if !self.box_at_level(s, prob, t, shape) {
+                info.status = Status::InvalidInput;
+                return info;
             }
-            self.upper[n..ne].iter_mut().for_each(|v| *v = reach);
-            // The elastic LP, and while a generator prices above the tolerance, again with it.
-            let mut rounds = 0;
-            let r = loop {
-                let lp = Lp {
-                    m: m1,
-                    n: nt,
-                    a: &self.a[..nt * m1],
-                    b: &self.b[..m1],
-                    c: &self.c[..nt],
-                    lower: &self.lower[..nt],
-                    upper: &self.upper[..nt],
-                };
-                let mut r =
-                    self.simplex
-                        .solve_same_prefix(&lp, &mut self.warm.basis, &self.settings, same);
-                same = gen;
-                info.pivots += r.iterations;
-                if matches!(r.status, Status::MaxIterations | Status::NumericalError)
-                    && r.warm_started
-                {
-                    // A warm basis can stall on this degenerate LP; the all-artificial start
-                    // is the simplex's own fallback.
-                    self.warm.basis.invalidate();
-                    r = self.simplex.solve_same_prefix(
-                        &lp,
-                        &mut self.warm.basis,
-                        &self.settings,
-                        same,
-                    );
-                    info.pivots += r.iterations;
-                }
-                let Some(d) = disk.filter(|_| r.status.is_solved()) else {
-                    break r;
-                };
-                // Pricing: the generator θ has reduced cost −r (cos θ p + sin θ q) − y_m.
-                let y = self.simplex.duals(m1);
-                let dot =
-                    |j: usize| -> f64 { prob.column(j).iter().zip(y).map(|(a, b)| a * b).sum() };
-                let (theta, v) = generators::price(-dot(d.first), -dot(d.first + 1));
-                let gain = d.radius * v - y[m];
-                rounds += 1;
-                if gain <= CG_TOL * bscale || rounds > generators::MAX_ROUNDS {
-                    break r;
-                }
-                let Some(k) = generators::free_slot(&self.warm.basis, &self.simplex.x, gen) else {
-                    break r;
-                };
-                self.warm.angles[k] = theta;
-                self.generator(d, prob, m1, gen + k, theta);
-            };
+            let r = self.solve_elastic(prob, shape, &mut same, &mut info);
             if !r.status.is_solved() {
                 info.status = r.status;
                 return info;
             }
             let x = &self.simplex.x;
-            let phi: f64 = x[n..ne].iter().sum();
+            let phi: f64 = x[n..shape.ne].iter().sum();
             // Levels rise to t* from below, so stopping at a residual tolerance would report
             // a level below t* (by φ over ψ's slope); go on while the levels still rise.
             let done = phi <= 1e-14 * bscale;
@@ -359,6 +257,138 @@ impl MinMax {
                 return info;
             }
             t = next;
+        }
+    }
+
+    /// The parts of the elastic LP that do not move with the level: the columns of the
+    /// variables (zero for the disk pair, which lives in its generators), the elastic pairs
+    /// ±e_k at cost −1, the rows' right side and, with a disk, its generators and the
+    /// convexity row.
+    #[inline(always)]
+    fn elastic_lp(&mut self, prob: &Problem, e: Elastic) {
+        let (m, n) = (prob.m, prob.n);
+        let disk = prob.disk;
+        let (m1, ne, gen, nt) = (e.m1, e.ne, e.gen, e.nt);
+        for j in 0..n {
+            let col = &mut self.a[j * m1..(j + 1) * m1];
+            col.iter_mut().for_each(|v| *v = 0.0);
+            if !Disk::holds_var(disk, j) {
+                col[..m].copy_from_slice(prob.column(j));
+            }
+        }
+        for k in 0..m {
+            for (sign, j) in [(1.0, n + 2 * k), (-1.0, n + 2 * k + 1)] {
+                let col = &mut self.a[j * m1..(j + 1) * m1];
+                col.iter_mut().for_each(|v| *v = 0.0);
+                col[k] = sign;
+            }
+        }
+        self.b[..m].copy_from_slice(prob.b);
+        self.c[..n].iter_mut().for_each(|v| *v = 0.0);
+        self.c[n..ne].iter_mut().for_each(|v| *v = -1.0);
+        self.lower[n..ne].iter_mut().for_each(|v| *v = 0.0);
+        if let Some(d) = disk {
+            self.b[m] = 1.0;
+            for k in 0..SLOTS {
+                self.generator(d, prob, m1, gen + k, self.warm.angles[k]);
+            }
+            let col = &mut self.a[(nt - 1) * m1..nt * m1];
+            col.iter_mut().for_each(|v| *v = 0.0);
+            col[m] = 1.0;
+            self.c[gen..nt].iter_mut().for_each(|v| *v = 0.0);
+            self.lower[gen..nt].iter_mut().for_each(|v| *v = 0.0);
+            self.upper[gen..nt].iter_mut().for_each(|v| *v = 1.0);
+        }
+    }
+
+    /// The box at level t into the LP's bounds, and the elastic columns' reach: they can
+    /// absorb any residual of it. False if a variable's box is not finite.
+    #[inline(always)]
+    fn box_at_level(&mut self, s: &[f64], prob: &Problem, t: f64, e: Elastic) -> bool {
+        let n = prob.n;
+        let disk = prob.disk;
+        let mut reach = e.bscale;
+        for i in 0..n {
+            let col = prob.column(i);
+            let norm: f64 = col.iter().map(|v| v.abs()).sum();
+            if let Some(d) = disk.filter(|_| Disk::holds_var(disk, i)) {
+                // The pair lives in its generators.
+                self.lower[i] = 0.0;
+                self.upper[i] = 0.0;
+                reach += norm * d.radius;
+                continue;
+            }
+            let (l, u) = cap(prob.lower[i], prob.upper[i], s[i], t);
+            if !(l.is_finite() && u.is_finite()) {
+                return false;
+            }
+            self.lower[i] = l;
+            self.upper[i] = u;
+            reach += norm * l.abs().max(u.abs());
+        }
+        self.upper[n..e.ne].iter_mut().for_each(|v| *v = reach);
+        true
+    }
+
+    /// The elastic LP at the current box, and while a generator of the disk prices above
+    /// the tolerance, again with it (column generation). `same`: the leading columns the
+    /// simplex already holds.
+    #[inline(always)]
+    fn solve_elastic(
+        &mut self,
+        prob: &Problem,
+        e: Elastic,
+        same: &mut usize,
+        info: &mut MinMaxInfo,
+    ) -> SolveInfo {
+        let disk = prob.disk;
+        let (m, m1, gen, nt) = (prob.m, e.m1, e.gen, e.nt);
+        let mut rounds = 0;
+        loop {
+            let lp = Lp {
+                m: m1,
+                n: nt,
+                a: &self.a[..nt * m1],
+                b: &self.b[..m1],
+                c: &self.c[..nt],
+                lower: &self.lower[..nt],
+                upper: &self.upper[..nt],
+            };
+            let mut r =
+                self.simplex
+                    .solve_same_prefix(&lp, &mut self.warm.basis, &self.settings, *same);
+            *same = gen;
+            info.pivots += r.iterations;
+            if matches!(r.status, Status::MaxIterations | Status::NumericalError) && r.warm_started
+            {
+                // A warm basis can stall on this degenerate LP; the all-artificial start
+                // is the simplex's own fallback.
+                self.warm.basis.invalidate();
+                r = self.simplex.solve_same_prefix(
+                    &lp,
+                    &mut self.warm.basis,
+                    &self.settings,
+                    *same,
+                );
+                info.pivots += r.iterations;
+            }
+            let Some(d) = disk.filter(|_| r.status.is_solved()) else {
+                break r;
+            };
+            // Pricing: the generator θ has reduced cost −r (cos θ p + sin θ q) − y_m.
+            let y = self.simplex.duals(m1);
+            let dot = |j: usize| -> f64 { prob.column(j).iter().zip(y).map(|(a, b)| a * b).sum() };
+            let (theta, v) = generators::price(-dot(d.first), -dot(d.first + 1));
+            let gain = d.radius * v - y[m];
+            rounds += 1;
+            if gain <= CG_TOL * e.bscale || rounds > generators::MAX_ROUNDS {
+                break r;
+            }
+            let Some(k) = generators::free_slot(&self.warm.basis, &self.simplex.x, gen) else {
+                break r;
+            };
+            self.warm.angles[k] = theta;
+            self.generator(d, prob, m1, gen + k, theta);
         }
     }
 
@@ -423,6 +453,38 @@ impl MinMax {
         }
         (slope > 1e-300).then(|| at + psi / slope)
     }
+}
+
+/// The elastic LP's shape beside the problem's `m × n`: `m1` rows (one more with a disk,
+/// its convexity row), the elastic pairs up to column `ne`, the disk's generators from `gen`
+/// and the convexity slack up to `nt`; `bscale` the size of the rows' right side.
+#[derive(Clone, Copy)]
+struct Elastic {
+    m1: usize,
+    ne: usize,
+    gen: usize,
+    nt: usize,
+    bscale: f64,
+}
+
+/// Lowest level at which every box is non-empty: `l_i ≤ s_i t` and `−s_i t ≤ u_i`. `None`
+/// if a variable of scale 0 needs a nonzero value (no level will do).
+#[inline(always)]
+fn lowest_level(prob: &Problem, s: &[f64]) -> Option<f64> {
+    let mut t = 0.0f64;
+    for i in 0..prob.n {
+        let (l, u, si) = (prob.lower[i], prob.upper[i], s[i]);
+        if si.is_finite() {
+            let need = (l.max(-u)).max(0.0);
+            if need > 0.0 {
+                if si == 0.0 {
+                    return None;
+                }
+                t = t.max(need / si);
+            }
+        }
+    }
+    Some(t)
 }
 
 /// The box of a variable at level `t`: `[max(l, −s t), min(u, s t)]`. At the level where

@@ -253,8 +253,19 @@ impl Model {
         self.bodies.iter().position(|b| b.name == name)
     }
 
-    /// Structural checks, so a hand-edited data file fails early and clearly.
+    /// Structural checks, so a hand-edited data file fails early and clearly. The first
+    /// failing check names the problem: sizes and side, the joint tree, the values' ranges,
+    /// the muscle paths' indices, in that order.
     pub fn validate(&self) -> Result<(), String> {
+        self.validate_sizes_and_side()?;
+        self.validate_joint_tree()?;
+        self.validate_values()?;
+        self.validate_path_indices()
+    }
+
+    /// Bodies and joints paired, at most 64 bodies, a positive whole-body mass, the pelvis'
+    /// coordinates and at most `MAX_LEG` more, and a side the names agree with.
+    fn validate_sizes_and_side(&self) -> Result<(), String> {
         let nb = self.bodies.len();
         let nc = self.coordinates.len();
         if nb == 0 || self.joints.len() != nb {
@@ -302,6 +313,13 @@ impl Model {
                 nc - PELVIS_DOF
             ));
         }
+        Ok(())
+    }
+
+    /// Each joint's parent precedes its body (ground only for the pelvis), and its axes'
+    /// coordinates exist.
+    fn validate_joint_tree(&self) -> Result<(), String> {
+        let nc = self.coordinates.len();
         for (i, j) in self.joints.iter().enumerate() {
             if let Some(p) = j.parent {
                 if p >= i {
@@ -322,22 +340,12 @@ impl Model {
                 }
             }
         }
-        // Finite, and within what any human leg could have (positions within 100 m, masses
-        // and inertias below 10^4): beyond, squares of lengths overflow long before a
-        // muscle's equilibrium is solved.
-        let finite = |what: &str, v: &[f64]| {
-            v.iter()
-                .all(|x| x.is_finite() && x.abs() <= 1e4)
-                .then_some(())
-                .ok_or_else(|| format!("{what}: a value is not finite or beyond 10^4"))
-        };
-        let position = |what: &str, v: &[f64]| {
-            finite(what, v)?;
-            v.iter()
-                .all(|x| x.abs() <= 100.0)
-                .then_some(())
-                .ok_or_else(|| format!("{what}: a position beyond 100 m"))
-        };
+        Ok(())
+    }
+
+    /// Every number finite and within what any human leg could have (see [`finite`] and
+    /// [`position`]), masses non-negative, coordinate ranges non-empty, functions valid.
+    fn validate_values(&self) -> Result<(), String> {
         finite("gravity", &self.gravity)?;
         for b in &self.bodies {
             finite(
@@ -399,6 +407,12 @@ impl Model {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// Each muscle has two path points or more, on bodies and coordinates that exist.
+    fn validate_path_indices(&self) -> Result<(), String> {
+        let (nb, nc) = (self.bodies.len(), self.coordinates.len());
         for m in &self.muscles {
             if m.path.len() < 2 {
                 return Err(format!("muscle {}: fewer than two path points", m.name));
@@ -420,4 +434,22 @@ impl Model {
         }
         Ok(())
     }
+}
+
+/// Finite, and within what any human leg could have (masses and inertias below 10^4):
+/// beyond, squares of lengths overflow long before a muscle's equilibrium is solved.
+fn finite(what: &str, v: &[f64]) -> Result<(), String> {
+    v.iter()
+        .all(|x| x.is_finite() && x.abs() <= 1e4)
+        .then_some(())
+        .ok_or_else(|| format!("{what}: a value is not finite or beyond 10^4"))
+}
+
+/// [`finite`], and a position within 100 m.
+fn position(what: &str, v: &[f64]) -> Result<(), String> {
+    finite(what, v)?;
+    v.iter()
+        .all(|x| x.abs() <= 100.0)
+        .then_some(())
+        .ok_or_else(|| format!("{what}: a position beyond 100 m"))
 }

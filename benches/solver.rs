@@ -3,8 +3,8 @@
 //! Run: `cargo bench --bench solver`.
 
 use myofmu::solver::reference::{default_settings, solve_qp_reference};
-use myofmu::solver::testgen::{LegSequence, LegShape, Rng};
 use myofmu::solver::{DualSolver, PowerCost, QuadraticCost, SeparableCost, Settings, Status};
+use myofmu_test_support::testgen::{LegSequence, LegShape, Rng};
 use std::hint::black_box;
 use std::time::Instant;
 

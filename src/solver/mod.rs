@@ -12,7 +12,6 @@
 //!   LPs), exact and allocation-free.
 //! - [`box_lsq`]: least squares in three boxed variables, exact by its faces (the
 //!   minimal-joint-torque foot force).
-//! - [`testgen`]: deterministic synthetic problems of the leg's shape.
 //!
 //! ```
 //! use myofmu::solver::{DualSolver, Problem, QuadraticCost, Settings, Status};
@@ -42,7 +41,6 @@ pub mod minmax;
 pub mod reference;
 pub mod settings;
 pub mod simplex;
-pub mod testgen;
 
 pub use cost::{PowerCost, QuadraticCost, SeparableCost};
 pub use dual::{Disk, DualSolver, Problem};

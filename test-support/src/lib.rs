@@ -2,7 +2,8 @@
 //! OpenSim reference data and tables (`common`), FMI calls through the rlib (`fmi_support`,
 //! `variadic_logger`), the foot-contact target (`contact_target`), the per-thread counting
 //! allocator of the no-allocation tests (`alloc_counter`, installed in a test binary by
-//! [`install_alloc_counter!`]), and the solver checks (`solver_common`).
+//! [`install_alloc_counter!`]), the solver checks (`solver_common`), and the synthetic problems
+//! and the random generator (`testgen`).
 //!
 //! A test binary's main.rs names it `support` (`use myofmu_test_support as support;`), so
 //! that the test files reach it as `crate::support::...`.
@@ -11,6 +12,7 @@ pub mod common;
 pub mod contact_target;
 pub mod fmi_support;
 pub mod solver_common;
+pub mod testgen;
 pub mod variadic_logger;
 
 #[cfg(test)]

@@ -3,10 +3,10 @@
 //! problems of the leg's shape: Clarabel's optimum, and the kernel's own dual certificate
 //! (the weak-duality bound `bᵀy + Σ_j max(d_j l_j, d_j u_j)` must meet `cᵀx`, and `x` must be
 //! feasible), cold and warm started; and infeasible problems must be reported so.
+use crate::support::testgen::Rng;
 use myofmu::solver::lp::maximise_linear;
 use myofmu::solver::reference::reference_settings;
 use myofmu::solver::simplex::{Basis, DualSimplex, Lp, SimplexSettings};
-use myofmu::solver::testgen::Rng;
 use myofmu::solver::{Problem, Status};
 
 #[derive(Clone)]

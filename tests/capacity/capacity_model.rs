@@ -8,6 +8,7 @@
 //! Clarabel (`solver::lp::maximise_linear`). Also the mass matrix itself.
 use crate::support::common;
 
+use crate::support::testgen::Rng;
 use myofmu::capacity::{
     Capacity, CapacityInputs, CapacityMode, CapacitySettings, CapacityWorkspace,
     FiberVelocityScheme, Slot,
@@ -15,7 +16,6 @@ use myofmu::capacity::{
 use myofmu::model::{ExternalLoad, Model, Workspace, PELVIS_DOF};
 use myofmu::solver::lp::maximise_linear;
 use myofmu::solver::reference::reference_settings;
-use myofmu::solver::testgen::Rng;
 use myofmu::solver::{Problem, Status};
 use nalgebra::Vector3;
 

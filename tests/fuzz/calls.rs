@@ -307,7 +307,7 @@ fn call(rng: &mut Rng, c: fmi2Component, o: &mut Oracle, st: &mut Stats) -> Opti
                             let (lo, hi) = (var.min.max(-5.0), var.max.min(5.0));
                             rng.range(lo, hi + 1.0).floor() as i32
                         }
-                        _ => rng.u64() as i32,
+                        _ => rng.next_u64() as i32,
                     })
                     .collect();
                 fmi2SetInteger(c, v.as_ptr(), v.len(), x.as_ptr())

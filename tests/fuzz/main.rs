@@ -45,54 +45,8 @@ pub fn seed() -> u64 {
         .unwrap_or(1)
 }
 
-/// SplitMix64: small, seedable, good enough to pick mutations.
-pub struct Rng(u64);
-
-impl Rng {
-    pub fn new(seed: u64) -> Rng {
-        Rng(seed ^ 0x9e37_79b9_7f4a_7c15)
-    }
-    pub fn u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    /// Uniform in 0..n (n > 0).
-    pub fn below(&mut self, n: usize) -> usize {
-        (self.u64() % n as u64) as usize
-    }
-    /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f64 {
-        (self.u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-    /// True with probability p.
-    pub fn chance(&mut self, p: f64) -> bool {
-        self.unit() < p
-    }
-    pub fn pick<'a, T>(&mut self, v: &'a [T]) -> &'a T {
-        &v[self.below(v.len())]
-    }
-    /// A value a hostile or careless caller might send: NaN, infinities, huge, tiny, zero.
-    pub fn nasty(&mut self) -> f64 {
-        *self.pick(&[
-            f64::NAN,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            1e300,
-            -1e300,
-            f64::MIN_POSITIVE,
-            -0.0,
-            0.0,
-            1e20,
-            -1e20,
-        ])
-    }
-}
+/// The tests' one generator (SplitMix64, test-support's `testgen`).
+pub use support::testgen::Rng;
 
 /// Runs `f`, turning a panic into a finding with its message.
 pub fn no_panic<T>(what: &str, f: impl FnOnce() -> T) -> Result<T, String> {

@@ -36,13 +36,13 @@ fn mutate(rng: &mut Rng, good: &[c_char]) -> Vec<c_char> {
         }
         1 => {
             let i = rng.below(b.len());
-            b[i] = rng.u64() as c_char;
+            b[i] = rng.next_u64() as c_char;
         }
         2 => b.truncate(rng.below(b.len())),
-        3 => b.extend((0..1 + rng.below(64)).map(|_| rng.u64() as c_char)),
+        3 => b.extend((0..1 + rng.below(64)).map(|_| rng.next_u64() as c_char)),
         4 => {
             let n = rng.below(2 * good.len());
-            b = (0..n).map(|_| rng.u64() as c_char).collect();
+            b = (0..n).map(|_| rng.next_u64() as c_char).collect();
         }
         _ => {
             // A run of bytes copied from elsewhere in the state (a splice).

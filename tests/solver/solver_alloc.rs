@@ -2,8 +2,8 @@
 //! sequence of warm- and cold-started solves (including infeasible and shape-changing calls).
 
 use crate::support::alloc_counter;
+use crate::support::testgen::{LegSequence, LegShape, Rng};
 use alloc_counter::allocations;
-use myofmu::solver::testgen::{LegSequence, LegShape, Rng};
 use myofmu::solver::{DualSolver, PowerCost, Problem, QuadraticCost, Settings, Status};
 
 #[test]

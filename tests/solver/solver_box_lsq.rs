@@ -3,11 +3,11 @@
 //! version (the minimal-joint-torque foot force in the exact Coulomb cone) against Clarabel's
 //! second-order cone.
 
+use crate::support::testgen::Rng;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use myofmu::solver::box_lsq::disk_least_squares;
 use myofmu::solver::reference::reference_settings;
-use myofmu::solver::testgen::Rng;
 
 /// |C x − b|² as Clarabel's ½ xᵀ P x + qᵀ x: P = 2 CᵀC (its upper triangle, column-major),
 /// q = −2 Cᵀb.

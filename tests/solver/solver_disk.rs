@@ -3,10 +3,10 @@
 //! costs, pad columns and prices as the static optimisation's, cold and warm; and the
 //! min-max level with the disk (column generation) against Clarabel's SOCP.
 use crate::support::solver_common::{eq_residual, rel_diff};
+use crate::support::testgen::{LegProblem, LegSequence, LegShape, Rng};
 use myofmu::solver::lp::minimise_max_ratio;
 use myofmu::solver::minmax::MinMax;
 use myofmu::solver::reference::{reference_settings, solve_scaled_reference};
-use myofmu::solver::testgen::{LegProblem, LegSequence, LegShape, Rng};
 use myofmu::solver::{DualSolver, PowerCost, QuadraticCost, Settings, Status};
 
 /// The leg's shape with reserves as wide as the static optimisation's (a pad pushed beyond

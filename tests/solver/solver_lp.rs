@@ -3,9 +3,9 @@
 
 use crate::support::solver_common;
 
+use crate::support::testgen::{LegProblem, LegShape, Rng};
 use myofmu::solver::lp::{maximise_box, maximise_linear, minimise_max_ratio};
 use myofmu::solver::reference::reference_settings;
-use myofmu::solver::testgen::{LegProblem, LegShape, Rng};
 use myofmu::solver::{DualSolver, Problem, QuadraticCost, Settings, Status};
 use solver_common::eq_residual;
 

@@ -2,10 +2,10 @@
 //! (`lp::minimise_max_ratio`), on random problems of the leg's shape: feasible ones with and
 //! without reserves, tight and loose boxes, and infeasible ones.
 
+use crate::support::testgen::{LegProblem, LegShape, Rng};
 use myofmu::solver::lp::minimise_max_ratio;
 use myofmu::solver::minmax::MinMax;
 use myofmu::solver::reference::reference_settings;
-use myofmu::solver::testgen::{LegProblem, LegShape, Rng};
 use myofmu::solver::Status;
 
 /// Scales as the static optimisation's criterion 4 uses them: activations' bounds are

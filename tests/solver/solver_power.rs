@@ -2,11 +2,11 @@
 
 use crate::support::solver_common;
 
+use crate::support::testgen::{LegProblem, LegShape, Rng};
 use myofmu::solver::cost::clamp_with_slope;
 use myofmu::solver::reference::{
     default_settings, reference_settings, solve_power_reference, solve_qp_reference,
 };
-use myofmu::solver::testgen::{LegProblem, LegShape, Rng};
 use myofmu::solver::{DualSolver, PowerCost, QuadraticCost, SeparableCost, Settings, Status};
 use solver_common::{check_kkt, rel_diff, rel_obj};
 

@@ -2,8 +2,8 @@
 
 use crate::support::solver_common;
 
+use crate::support::testgen::{LegProblem, LegSequence, LegShape, Rng};
 use myofmu::solver::reference::{default_settings, reference_settings, solve_qp_reference};
-use myofmu::solver::testgen::{LegProblem, LegSequence, LegShape, Rng};
 use myofmu::solver::{DualSolver, Problem, QuadraticCost, Settings, Status};
 use solver_common::{check_kkt, rel_diff, rel_obj};
 

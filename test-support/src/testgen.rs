@@ -1,12 +1,14 @@
-//! Deterministic synthetic problems of the leg's shape, for tests and benches (no `rand`
-//! dependency: a SplitMix64 generator is enough and keeps sequences reproducible).
+//! Deterministic synthetic problems of the leg's shape, for the solver's tests and benches,
+//! and the one random generator of the tests (the fuzz targets draw from it too): no `rand`
+//! dependency, a SplitMix64 generator is enough and keeps sequences reproducible. (It was
+//! `myofmu::solver::testgen`; only tests and benches used it, so the FMU no longer carries it.)
 //!
 //! Scaling follows the model: columns are moment arm (±0.005–0.08 m) times maximum isometric
 //! force (100–3000 N) on 1–3 consecutive coordinates, activations boxed in [0, 1] with unit
 //! weight, one reserve actuator per coordinate (identity column, weight 1, large box), and
 //! joint torques `b` up to ±200 N m.
 
-use super::dual::{Disk, Problem};
+use myofmu::solver::{Disk, Problem};
 
 /// SplitMix64.
 #[derive(Clone, Debug)]
@@ -45,6 +47,32 @@ impl Rng {
         } else {
             -1.0
         }
+    }
+
+    /// True with probability p.
+    pub fn chance(&mut self, p: f64) -> bool {
+        self.uniform() < p
+    }
+
+    /// An element of `v` (not empty), uniformly.
+    pub fn pick<'a, T>(&mut self, v: &'a [T]) -> &'a T {
+        &v[self.below(v.len())]
+    }
+
+    /// A value a hostile or careless caller might send: NaN, infinities, huge, tiny, zero.
+    pub fn nasty(&mut self) -> f64 {
+        *self.pick(&[
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1e300,
+            -1e300,
+            f64::MIN_POSITIVE,
+            -0.0,
+            0.0,
+            1e20,
+            -1e20,
+        ])
     }
 }
 

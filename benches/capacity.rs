@@ -22,31 +22,6 @@ const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 /// (q, qd, qdd) per step.
 type Steps = Vec<(Vec<f64>, Vec<f64>, Vec<f64>)>;
 
-fn trial(model: &Model) -> Option<Steps> {
-    let text = std::fs::read_to_string(format!(
-        "{ROOT}/../shared/reference/opensim/trial/subject01_walk1_inputs.csv"
-    ))
-    .ok()?;
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next()?.split(',').collect();
-    let col = |n: &str| head.iter().position(|h| *h == n);
-    let names: Vec<&str> = model.coordinates.iter().map(|c| c.name.as_str()).collect();
-    let idx: Vec<[usize; 3]> = names
-        .iter()
-        .map(|n| Some([col(n)?, col(&format!("{n}_u"))?, col(&format!("{n}_udot"))?]))
-        .collect::<Option<_>>()?;
-    Some(
-        lines
-            .filter(|l| !l.is_empty())
-            .map(|l| {
-                let f: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
-                let g = |k: usize| idx.iter().map(|c| f[c[k]]).collect::<Vec<f64>>();
-                (g(0), g(1), g(2))
-            })
-            .collect(),
-    )
-}
-
 fn synthetic(model: &Model) -> Steps {
     let n = model.n_coordinates();
     (0..1000)
@@ -77,7 +52,9 @@ fn main() {
         "{ROOT}/data/subject01_r.json"
     )))
     .expect("data/subject01_r.json");
-    let (steps, source) = match trial(&model) {
+    let trial = myofmu_test_support::trial::frames(&model)
+        .map(|f| f.into_iter().map(|f| (f.q, f.qd, f.qdd)).collect());
+    let (steps, source) = match trial {
         Some(s) => (s, "subject01 walking trial, 1 kHz"),
         None => (synthetic(&model), "synthetic swing (../shared absent)"),
     };

@@ -1,23 +1,8 @@
 //! Time one `Fatigue::advance` of the 43 gait2392 muscles per model and communication step.
 //! `cargo bench --bench fatigue`; prints medians.
 use myofmu::fatigue::{Fatigue, FatigueModel, MuscleGroup};
+use myofmu_test_support::stats::median_time;
 use std::hint::black_box;
-use std::time::Instant;
-
-/// Median time (s) of one call of `f` over 101 samples of `reps` calls.
-fn median(reps: usize, mut f: impl FnMut()) -> f64 {
-    let mut t: Vec<f64> = (0..101)
-        .map(|_| {
-            let s = Instant::now();
-            for _ in 0..reps {
-                f();
-            }
-            s.elapsed().as_secs_f64() / reps as f64
-        })
-        .collect();
-    t.sort_by(f64::total_cmp);
-    t[50]
-}
 
 fn main() {
     let groups: Vec<MuscleGroup> = (0..43).map(|i| MuscleGroup::ALL[i % 9]).collect();
@@ -26,7 +11,7 @@ fn main() {
     for model in [FatigueModel::GiatPh, FatigueModel::ThreeCompartment] {
         for dt in [1e-3, 1e-2] {
             let mut f = Fatigue::with_groups(&groups, model);
-            let t = median(200, || {
+            let t = median_time(101, 200, || {
                 f.advance(black_box(dt), black_box(&drive), &mut cap)
                     .unwrap();
                 // Keep the state from saturating so every sample does the same work.

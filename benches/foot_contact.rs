@@ -196,13 +196,7 @@ fn main() {
     let names: Vec<String> = spec.coordinates.iter().map(|c| c.name.clone()).collect();
     let guid = CString::new(myofmu::fmu::GUID).unwrap();
     let cname = CString::new("foot_contact_bench").unwrap();
-    let cb = fmi2CallbackFunctions {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    };
+    let cb = myofmu_test_support::fmi_support::callbacks_with(None);
     // motion_input; then with the seat, the foot force chosen on a pad and the polygon.
     // MYOFMU_BENCH_CASE=mode,foot_load,polygon (e.g. 1,1,0) runs that case alone (for perf).
     let only = std::env::var("MYOFMU_BENCH_CASE").ok();

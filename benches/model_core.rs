@@ -2,13 +2,9 @@
 //! all muscles (with the kinematics they need), and inverse dynamics.
 //! Run: `cargo bench --bench model_core`. Budgets (issue 2): 10 us and 2 us.
 use myofmu::model::{ExternalLoad, Model, Workspace};
+use myofmu_test_support::stats::median;
 use std::hint::black_box;
 use std::time::Instant;
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    v[v.len() / 2]
-}
 
 fn main() {
     let root = env!("CARGO_MANIFEST_DIR");
@@ -18,11 +14,8 @@ fn main() {
     .unwrap();
     let nc = model.n_coordinates();
     // Postures from the walking trial when ../shared is there, else a synthetic swing.
-    let inputs = format!("{root}/../shared/reference/opensim/trial/subject01_walk1_inputs.csv");
     let mut frames: Vec<[Vec<f64>; 3]> = vec![];
-    if let Ok(rows) =
-        myofmu_opensim::storage::read_motion_csv(std::path::Path::new(&inputs), &model)
-    {
+    if let Some(rows) = myofmu_test_support::trial::frames(&model) {
         frames = rows.into_iter().map(|f| [f.q, f.qd, f.qdd]).collect();
         println!("postures: the 1500 frames of the subject01 walking trial");
     } else {
@@ -79,7 +72,7 @@ fn main() {
         id_full.push(t0.elapsed().as_secs_f64());
         black_box(&ws.tau);
     }
-    let us = |v: Vec<f64>| median(v) * 1e6;
+    let us = |mut v: Vec<f64>| median(&mut v) * 1e6;
     println!(
         "model core, {} muscles, {} coordinates, {} steps each:",
         model.muscles.len(),

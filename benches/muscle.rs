@@ -3,8 +3,8 @@
 //! muscle-tendon lengths under ../shared when present, else made-up muscles.
 
 use myofmu::muscle::{bounds_into, TendonModel, Thelen, ThelenParams};
+use myofmu_test_support::stats::median_time_calibrated;
 use std::hint::black_box;
-use std::time::Instant;
 
 const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/reference/opensim");
 
@@ -77,29 +77,6 @@ fn synthetic() -> (Vec<Thelen>, Vec<Vec<f64>>) {
     (muscles, postures)
 }
 
-/// Median time (s) of one call of `f`: 201 samples, each of as many calls as fill ~0.2 ms,
-/// short enough that a shared machine's preemptions spoil few samples.
-fn median(mut f: impl FnMut()) -> f64 {
-    let s = Instant::now();
-    let mut calib = 0usize;
-    while s.elapsed().as_secs_f64() < 0.02 {
-        f();
-        calib += 1;
-    }
-    let reps = (calib / 100).max(1);
-    let mut t: Vec<f64> = (0..201)
-        .map(|_| {
-            let s = Instant::now();
-            for _ in 0..reps {
-                f();
-            }
-            s.elapsed().as_secs_f64() / reps as f64
-        })
-        .collect();
-    t.sort_by(f64::total_cmp);
-    t[t.len() / 2]
-}
-
 fn main() {
     let (muscles, postures, source) = match reference() {
         Some((m, p)) => (m, p, "gait2392 right leg, reference lengths"),
@@ -119,7 +96,7 @@ fn main() {
     );
     let mut k = 0;
     let mut run = |label: &str, model: TendonModel, moving: bool| {
-        let t = median(|| {
+        let t = median_time_calibrated(|| {
             k = (k + 1) % postures.len();
             bounds_into(
                 &muscles,

@@ -4,14 +4,10 @@
 
 use myofmu::solver::reference::{default_settings, solve_qp_reference};
 use myofmu::solver::{DualSolver, PowerCost, QuadraticCost, SeparableCost, Settings, Status};
+use myofmu_test_support::stats::median;
 use myofmu_test_support::testgen::{LegSequence, LegShape, Rng};
 use std::hint::black_box;
 use std::time::Instant;
-
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    v[v.len() / 2]
-}
 
 fn pct(v: &[f64], q: f64) -> f64 {
     // v sorted

@@ -4,12 +4,9 @@
 //! `MYOFMU_OPENSIM_PYTHON` or the project's `.venv`). Run: `cargo bench --bench static_opt`.
 use myofmu::analysis::{Carry, Criterion, SoSettings, StaticOptimization};
 use myofmu::model::{ExternalLoad, Model, Workspace};
+use myofmu_test_support::stats::median;
+use myofmu_test_support::trial;
 use std::time::Instant;
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    v[v.len() / 2]
-}
 
 fn opensim_ms_per_frame(root: &str) -> Option<f64> {
     let py = [
@@ -48,10 +45,11 @@ fn main() {
         "{root}/data/subject01_r.json"
     )))
     .unwrap();
-    let csv = format!("{root}/../shared/reference/opensim/trial/subject01_walk1_inputs.csv");
-    let Ok(rows) = myofmu_opensim::storage::read_motion_csv(std::path::Path::new(&csv), &model)
-    else {
-        println!("SKIPPED: {csv} not found (../shared absent)");
+    let Some(rows) = trial::frames(&model) else {
+        println!(
+            "SKIPPED: {} not found (../shared absent)",
+            trial::path().display()
+        );
         return;
     };
     let frames: Vec<[Vec<f64>; 3]> = rows.into_iter().map(|f| [f.q, f.qd, f.qdd]).collect();
@@ -102,7 +100,7 @@ fn main() {
             }
         }
         let n = t.len();
-        let med = median(t) * 1e6;
+        let med = median(&mut t) * 1e6;
         if crit == 5 {
             c5 = med;
         }
@@ -128,7 +126,7 @@ fn main() {
     }
     println!(
         "  model evaluate (kinematics, geometry, inverse dynamics): {:.2} us median",
-        median(t) * 1e6
+        median(&mut t) * 1e6
     );
     match opensim_ms_per_frame(root) {
         Some(ms) => println!(

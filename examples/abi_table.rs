@@ -17,9 +17,7 @@ use std::time::Instant;
 use fmi_sys::fmi2::*;
 
 // Only the trial table: the interface comes from the FMU's own modelDescription.
-#[allow(dead_code)]
-#[path = "support/trial.rs"]
-mod trial;
+use myofmu_test_support::trial;
 
 fn pct(v: &mut [f64], p: f64) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -170,13 +168,7 @@ fn main() {
     let int_vr = |name: &str| vars.iter().find(|v| v.name == name).unwrap().vr;
     let guid = CString::new(guid).unwrap();
     let name = CString::new("abi_table").unwrap();
-    let cb = fmi2CallbackFunctions {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    };
+    let cb = myofmu_test_support::fmi_support::callbacks_with(None);
     let mut values = vec![0.0; in_vr.len()];
     let mut out = vec![0.0; out_vr.len()];
     let t0 = rows[0][0];

@@ -4,7 +4,8 @@
 //! Run: `cargo run --release --example criteria_reactions` (needs ../shared).
 use myofmu::analysis::{Carry, Criterion, SoSettings, StaticOptimization};
 use myofmu::model::{Model, Workspace};
-use myofmu_opensim::storage::{read_motion_csv, ExternalLoadSeries, Storage};
+use myofmu_opensim::storage::{ExternalLoadSeries, Storage};
+use myofmu_test_support::trial;
 use std::fmt::Write;
 use std::path::Path;
 
@@ -13,10 +14,8 @@ fn main() -> Result<(), String> {
     let shared = format!("{root}/../shared/reference/opensim/trial");
     let model = Model::load(Path::new(&format!("{root}/data/subject01_r.json")))?;
     // The trial's q, qd, qdd; the foot load rebuilt from the GRF file (the CSV's is zero).
-    let rows = read_motion_csv(
-        Path::new(&format!("{shared}/subject01_walk1_inputs.csv")),
-        &model,
-    )?;
+    let rows = trial::frames(&model)
+        .ok_or_else(|| format!("{}: absent or unreadable", trial::path().display()))?;
     let grf = Storage::read(Path::new(&format!("{shared}/subject01_walk1_grf.mot")))?;
     let foot = ExternalLoadSeries::new(
         &grf,

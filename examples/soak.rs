@@ -27,8 +27,7 @@ use fmi_sys::fmi2::*;
 use myofmu::fmi::exports::*;
 use myofmu::fmu::interface::Type;
 
-#[path = "support/trial.rs"]
-mod trial;
+use myofmu_test_support::trial;
 
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
@@ -254,17 +253,11 @@ fn main() {
     }
     let guid = CString::new(myofmu::fmu::GUID).unwrap();
     let name = CString::new("soak").unwrap();
-    let cb = fmi2CallbackFunctions {
-        logger: if warnings {
-            variadic_logger::variadic(drop_message)
-        } else {
-            None
-        },
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    };
+    let cb = myofmu_test_support::fmi_support::callbacks_with(if warnings {
+        variadic_logger::variadic(drop_message)
+    } else {
+        None
+    });
     let (mut walking, mut still) = (Histogram::new(), Histogram::new());
     let mut values = vec![0.0; in_vr.len()];
     let mut out = vec![0.0; out_vr.len()];

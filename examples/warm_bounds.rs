@@ -17,10 +17,7 @@
 use myofmu::model::{ExternalLoad, Model, Workspace};
 use myofmu::muscle::{EquilibriumStatus, FiberVelocity, Thelen};
 
-// Only its table reader.
-#[allow(dead_code)]
-#[path = "support/trial.rs"]
-mod trial;
+use myofmu_test_support::trial;
 
 #[derive(Default)]
 struct Tally {

@@ -61,13 +61,23 @@ pub fn logger() -> fmi2CallbackLogger {
     crate::variadic_logger::variadic(capture)
 }
 
+/// The capturing logger with componentEnvironment `env` (see [`messages`]).
 pub fn callbacks(env: usize) -> fmi2CallbackFunctions {
     fmi2CallbackFunctions {
-        logger: logger(),
+        componentEnvironment: env as *mut c_void,
+        ..callbacks_with(logger())
+    }
+}
+
+/// Callbacks with `logger` (`None`: the FMU logs nothing), no memory functions, no
+/// stepFinished and a null componentEnvironment: what an importer that keeps no context passes.
+pub fn callbacks_with(logger: fmi2CallbackLogger) -> fmi2CallbackFunctions {
+    fmi2CallbackFunctions {
+        logger,
         allocateMemory: None,
         freeMemory: None,
         stepFinished: None,
-        componentEnvironment: env as *mut c_void,
+        componentEnvironment: std::ptr::null_mut(),
     }
 }
 

@@ -94,13 +94,7 @@ fn warning_and_logged_steps_allocate_nothing() {
     use fmi_sys::fmi2::*;
     use myofmu::fmi::exports::*;
     let logger = crate::support::variadic_logger::variadic(count_message);
-    let cb = fmi2CallbackFunctions {
-        logger,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    };
+    let cb = callbacks_with(logger);
     let name = std::ffi::CString::new("alloc-warn").unwrap();
     let c = unsafe {
         fmi2Instantiate(

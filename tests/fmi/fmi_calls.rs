@@ -115,13 +115,7 @@ fn wrong_guid_type_or_name_gives_null_with_a_reason() {
 fn null_logger_is_tolerated() {
     let name = std::ffi::CString::new("silent").unwrap();
     let g = guid();
-    let cb = fmi2CallbackFunctions {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    };
+    let cb = callbacks_with(None);
     unsafe {
         let c = fmi2Instantiate(
             name.as_ptr(),

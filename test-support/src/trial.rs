@@ -1,26 +1,31 @@
-//! The subject01 walking trial as FMU inputs, for the examples that drive the FMU through its
-//! C entry points (`abi_table`, `soak`): each motion and foot-load input's value reference
-//! and the trial column that feeds it, and the Real outputs.
+//! The subject01 walking trial (`../shared/reference/opensim/trial/subject01_walk1_inputs.csv`:
+//! time, then per coordinate `c`, `c_u`, `c_udot`, and the foot load), as the benches and
+//! examples read it: as motion frames of a model ([`frames`]), as a plain table ([`table`]),
+//! or as FMU inputs with their value references ([`load`]).
 use myofmu::fmu::interface::{variables, Causality, Role, Spec, Type, Variable};
+use myofmu::model::Model;
+use myofmu_opensim::storage::{read_motion_csv, MotionFrame};
+use std::path::PathBuf;
 
-pub struct Trial {
-    /// Rows of `trial/subject01_walk1_inputs.csv` (time first).
-    pub rows: Vec<Vec<f64>>,
-    pub in_vr: Vec<u32>,
-    pub in_col: Vec<usize>,
-    pub out_vr: Vec<u32>,
-    pub vars: Vec<Variable>,
+/// The trial's CSV file (present when ../shared is beside the repository).
+pub fn path() -> PathBuf {
+    crate::common::root().join("../shared/reference/opensim/trial/subject01_walk1_inputs.csv")
 }
 
-/// The trial's header and rows; `None` (after saying so) when ../shared is not beside the
-/// repository.
+/// The trial's q, qd, qdd per row for `model`'s coordinates; `None` (silently: each caller
+/// says what it does instead) when ../shared is absent.
+pub fn frames(model: &Model) -> Option<Vec<MotionFrame>> {
+    read_motion_csv(&path(), model).ok()
+}
+
+/// The trial's header and rows; `None` (after saying so) when ../shared is absent.
 pub fn table() -> Option<(Vec<String>, Vec<Vec<f64>>)> {
-    let csv = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/reference/opensim/trial/subject01_walk1_inputs.csv"
-    );
-    let Ok(text) = std::fs::read_to_string(csv) else {
-        eprintln!("SKIPPED: {csv} is absent (../shared beside the repository)");
+    let csv = path();
+    let Ok(text) = std::fs::read_to_string(&csv) else {
+        eprintln!(
+            "SKIPPED: {} is absent (../shared beside the repository)",
+            csv.display()
+        );
         return None;
     };
     let mut lines = text.lines();
@@ -30,6 +35,18 @@ pub fn table() -> Option<(Vec<String>, Vec<Vec<f64>>)> {
         .map(|l| l.split(',').map(|x| x.parse().expect("a number")).collect())
         .collect();
     Some((head, rows))
+}
+
+/// The trial as FMU inputs of the built-in model's interface.
+pub struct Trial {
+    /// Rows of the trial (time first).
+    pub rows: Vec<Vec<f64>>,
+    /// Each motion and foot-load input's value reference, and the column that feeds it.
+    pub in_vr: Vec<u32>,
+    pub in_col: Vec<usize>,
+    /// The Real outputs.
+    pub out_vr: Vec<u32>,
+    pub vars: Vec<Variable>,
 }
 
 /// The trial against the built-in model's interface; `None` when ../shared is absent.

@@ -24,14 +24,16 @@
 
 use std::fmt::Write as _;
 
-pub mod groups;
+/// The model's facts live below the interface and the biomechanics (`myofmu-facts`); the
+/// interface names variables after them and re-exports them for build.rs and the bridge.
+pub use myofmu_facts::{
+    default_foot_point, groups, CAPACITY_LP_FAMILIES, FOOT_POINT_R, PELVIS_DOF,
+    POLYGON_DIRECTIONS, SEAT_POINT_R,
+};
 
 pub const MODEL_IDENTIFIER: &str = "myofmu";
 /// Enters the GUID: bump when the meaning of the variables changes without their names changing.
 pub const INTERFACE_VERSION: &str = "myofmu-fmi2/2";
-/// Number of pelvis coordinates that lead the model's coordinates (`myofmu::model` re-exports
-/// it): the pelvis joint's three rotations and three translations.
-pub const PELVIS_DOF: usize = 6;
 
 /// What build.rs and the bridge need to know of the model: names, ranges, kinds.
 #[derive(Clone, Debug, PartialEq)]
@@ -285,25 +287,6 @@ pub fn muscle_groups() -> impl Iterator<Item = &'static str> {
     groups::MuscleGroup::ALL.iter().map(|g| g.name())
 }
 
-/// Default point of the foot force and acceleration, calcn frame of a right leg (m): under the
-/// ball of the foot, below the gait2392 mtp joint centre (0.1788, -0.002, 0.00108 in calcn_r)
-/// by 2.3 cm, about the depth of the sole under the metatarsal heads.
-pub const FOOT_POINT_R: [f64; 3] = [0.1788, -0.025, 0.00108];
-
-/// Default point of the seat's push on the thigh, femur frame of a right leg (m): under the
-/// middle of the thigh (half of gait2392's 0.40 m femur below the hip centre), 8 cm behind the
-/// femur axis, about the depth of the back of the thigh; on the leg's midline (z = 0), so the
-/// same for a left leg.
-pub const SEAT_POINT_R: [f64; 3] = [-0.08, -0.20, 0.0];
-
-/// [`FOOT_POINT_R`] for a leg of this side (`"r"` or `"l"`): z changes sign for a left leg.
-pub fn default_foot_point(side: &str) -> [f64; 3] {
-    let mut p = FOOT_POINT_R;
-    if side == "l" {
-        p[2] = -p[2];
-    }
-    p
-}
 
 /// Which inputs an output depends on (for ModelStructure).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -723,8 +706,6 @@ at the foot point task.foot_point, and the tangential part, within the exact Cou
 works). The foot.* inputs are then ignored; tau, the reactions and the capacity LPs use the \
 chosen force. foot.applied_force.* shows it. 2: as 1, the tangential part (and the seat's share) chosen instead to minimise the sum of squared joint torques the muscles must give over the leg coordinates (N m; the pedal-force study's minimal-torque criterion); the static optimisation then shares those torques among the muscles under that fixed foot force";
 
-/// Directions of the sagittal force polygon (every 10 degrees).
-pub const POLYGON_DIRECTIONS: usize = 36;
 
 /// The force feasible polygon in the sagittal plane: the switch and one output a direction.
 fn polygon_variables(t: &mut Table) {
@@ -1068,19 +1049,7 @@ fn capacity_failure_variables(t: &mut Table) {
     }
 }
 
-/// The capacity LPs by family, for the `capacity.failed.<family>` outputs (the index of
-/// `Role::CapacityFailed`), and the outputs each family gives.
-pub const CAPACITY_LP_FAMILIES: [&str; 9] = [
-    "tau",
-    "qdd",
-    "hip_axis",
-    "torque_ratio",
-    "qdd_ratio",
-    "foot_force",
-    "foot_acceleration",
-    "pad",
-    "polygon",
-];
+/// The outputs each capacity LP family ([`CAPACITY_LP_FAMILIES`]) gives.
 const CAPACITY_LP_OUTPUTS: [&str; 9] = [
     "tau_max.* or tau_min.*",
     "qdd_max.* or qdd_min.*",
@@ -1166,7 +1135,7 @@ fn fatigue_variables(t: &mut Table, spec: &Spec) {
         v.variability = Variability::Discrete;
     }
     // Three-compartment rates per muscle, defaults from its group's joint (sources in
-    // interface/src/groups.rs); a muscle of no group gets none (the FMU refuses it).
+    // facts/src/groups.rs); a muscle of no group gets none (the FMU refuses it).
     for (m, name) in spec.muscles.iter().enumerate() {
         let Some(g) = spec.muscle_groups[m] else {
             continue;

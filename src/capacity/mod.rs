@@ -75,18 +75,18 @@ pub struct CapacitySettings {
 }
 
 /// Directions of the sagittal force polygon: every 10 degrees.
-pub const POLYGON_DIRECTIONS: usize = myofmu_interface::POLYGON_DIRECTIONS;
+pub const POLYGON_DIRECTIONS: usize = myofmu_facts::POLYGON_DIRECTIONS;
 
 /// The pad LP's column generation stops when no generator of the Coulomb cone has a reduced
 /// cost above this (the objective's coefficient is 1): the largest normal force is then
 /// within this fraction of the exact cone's.
 pub const PAD_CG_TOL: f64 = 1e-6;
 
-pub use myofmu_interface::{CAPACITY_LP_FAMILIES, FOOT_POINT_R};
+pub use myofmu_facts::{CAPACITY_LP_FAMILIES, FOOT_POINT_R};
 
 /// [`FOOT_POINT_R`], mirrored for a left leg.
 pub fn default_foot_point(model: &Model) -> [f64; 3] {
-    myofmu_interface::default_foot_point(&model.side)
+    myofmu_facts::default_foot_point(&model.side)
 }
 
 impl CapacitySettings {

@@ -18,9 +18,10 @@
 //! Units SI (s).
 
 pub mod giat;
-/// The muscle groups live with the interface, which names the `strength_scale.<group>` and
-/// three-compartment parameters after them and starts them at their published defaults.
-pub use myofmu_interface::groups;
+/// The muscle groups are facts of the model (`myofmu-facts`), shared with the interface,
+/// which names the `strength_scale.<group>` and three-compartment parameters after them and
+/// starts them at their published defaults.
+pub use myofmu_facts::groups;
 pub mod three_compartment;
 
 use std::fmt;

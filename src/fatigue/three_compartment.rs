@@ -34,8 +34,8 @@ impl Compartments {
     }
 }
 
-// Free functions, not methods: the parameters are the interface crate's type (its defaults
-// are the FMU's start values), and the orphan rule keeps inherent methods there.
+// Free functions, not methods: the parameters are the facts crate's type (`myofmu-facts`; its
+// defaults are the FMU's start values), and the orphan rule keeps inherent methods there.
 
 /// Time derivatives (dMA, dMF) at target load `tl`; dMR = −dMA − dMF.
 fn rates(p: &ThreeCompartmentParams, ma: f64, mf: f64, tl: f64, rest: bool) -> (f64, f64) {

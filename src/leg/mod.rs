@@ -12,8 +12,8 @@
 //! workspace preallocated, and what a caller keeps between calls is explicit: [`Inputs`],
 //! [`Params`] (fixed during a run), [`Outputs`] and [`Memory`] (what one step leaves to the
 //! next). [`Leg::evaluate`] computes the outputs of one instant, [`Leg::commit`] moves the
-//! memory over a step; neither allocates. The FMU (`crate::fmu`) only maps variables onto
-//! these types; examples, benches and tests call the same two functions.
+//! memory over a step; neither allocates. The FMU bridge only maps variables onto these
+//! types; examples, benches and tests call the same two functions.
 
 pub mod derivatives;
 
@@ -151,7 +151,7 @@ pub struct Seat {
 impl Default for Seat {
     fn default() -> Self {
         Seat {
-            point: myofmu_interface::SEAT_POINT_R,
+            point: myofmu_facts::SEAT_POINT_R,
             normal: [0.0, 1.0, 0.0],
             max_force: 0.0,
         }

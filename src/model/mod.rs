@@ -151,8 +151,9 @@ pub enum PathPoint {
 /// value and still agree with it ([`Model::hold_locked`]).
 pub const LOCK_TOLERANCE: f64 = 1e-9;
 
-/// Number of pelvis coordinates that lead [`Model::coordinates`] (the interface's constant).
-pub use myofmu_interface::PELVIS_DOF;
+/// Number of pelvis coordinates that lead [`Model::coordinates`] (a fact of the model the
+/// interface shares, `myofmu-facts`).
+pub use myofmu_facts::PELVIS_DOF;
 
 impl Model {
     /// Reads a model in the project's JSON format.

@@ -3,7 +3,7 @@
 //! arms at the model's default pose ([`group_by_moment_arms`]), which the importer then
 //! writes into the model data as `fatigue_group`.
 
-use myofmu_interface::groups::{group_by_moment_arms, group_of, MuscleGroup, GROUP_COORDINATES};
+use myofmu_facts::groups::{group_by_moment_arms, group_of, MuscleGroup, GROUP_COORDINATES};
 
 use super::{ExternalLoad, Model, Workspace};
 

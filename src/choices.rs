@@ -15,9 +15,39 @@ macro_rules! integer_choices {
                 }
             }
         }
+        impl $crate::choices::IntegerChoice for $ty {
+            fn get(&self) -> i32 {
+                *self as i32
+            }
+            fn set(&mut self, x: i32) -> Result<(), String> {
+                *self = Self::try_from(x)?;
+                Ok(())
+            }
+        }
     };
 }
 pub(crate) use integer_choices;
+
+/// A choice held as an Integer: read as its code, set from one (refused with why).
+pub trait IntegerChoice {
+    fn get(&self) -> i32;
+    fn set(&mut self, x: i32) -> Result<(), String>;
+}
+
+/// A switch: 0 off, 1 on.
+impl IntegerChoice for bool {
+    fn get(&self) -> i32 {
+        *self as i32
+    }
+    fn set(&mut self, x: i32) -> Result<(), String> {
+        *self = match x {
+            0 => false,
+            1 => true,
+            _ => return Err(format!("{x}: 0 or 1")),
+        };
+        Ok(())
+    }
+}
 
 #[cfg(test)]
 mod tests {

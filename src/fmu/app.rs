@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::interface::{self, Causality, Role, Spec, Type, Variable};
+use super::places::{Place, PlaceMut};
 use crate::fmi::{Logger, Phase, Slave, Status};
 use crate::leg::{Inputs, Leg, Memory, Outputs, Params, Report};
 use crate::model::Model;
@@ -51,51 +52,6 @@ pub struct State {
 /// envelope (`fmi::fmustate`) adds a CRC-32 over all of it; what decodes is validated here.
 const STATE_MAGIC: &[u8; 8] = b"MYOFMUST";
 const STATE_VERSION: u32 = 13;
-
-/// The Real inputs and parameters, role by role, as places in a [`State`]: one list for both
-/// directions of the value dispatch.
-macro_rules! real_slots {
-    ($s:ident, $role:expr, $($ref:tt)+) => {{
-        let (i, p) = ($($ref)+ $s.inputs, $($ref)+ $s.params);
-        Some(match $role {
-            Role::Q(c) => $($ref)+ i.q[c],
-            Role::Qd(c) => $($ref)+ i.qd[c],
-            Role::Qdd(c) => $($ref)+ i.qdd[c],
-            Role::FootForce(k) => $($ref)+ i.load.force[k],
-            Role::FootPoint(k) => $($ref)+ i.load.point[k],
-            Role::FootTorque(k) => $($ref)+ i.load.torque[k],
-            Role::TaskHipAxis(k) => $($ref)+ i.capacity.hip_axis[k],
-            Role::TaskTorqueRatio(l) => $($ref)+ i.capacity.torque_ratio[l],
-            Role::TaskQddRatio(l) => $($ref)+ i.capacity.acceleration_ratio[l],
-            Role::TaskFootDirection(k) => $($ref)+ i.capacity.foot_direction[k],
-            Role::TaskExertion(l) => $($ref)+ i.exertion[l],
-            Role::ActivationExponent => $($ref)+ p.so.activation_exponent,
-            Role::SpecificTension => $($ref)+ p.so.specific_tension,
-            Role::ReserveTorque => $($ref)+ p.so.reserve_torque,
-            Role::ReserveTolerance => $($ref)+ p.so.reserve_tolerance,
-            Role::Strength(m) => $($ref)+ p.strength[m],
-            Role::TaskFootPoint(k) => $($ref)+ p.capacity.foot_point[k],
-            Role::FatigueThreshold => $($ref)+ p.fatigue_threshold,
-            Role::GroupStrength(g) => $($ref)+ p.group_strength[g],
-            Role::FatigueRate(m) => $($ref)+ p.three_compartment[m].fatigue_rate,
-            Role::RecoveryRate(m) => $($ref)+ p.three_compartment[m].recovery_rate,
-            Role::RestMultiplier(m) => $($ref)+ p.three_compartment[m].rest_multiplier,
-            Role::ContactPosition(k) => $($ref)+ i.contact.position[k],
-            Role::ContactVelocity(k) => $($ref)+ i.contact.velocity[k],
-            Role::ContactAcceleration(k) => $($ref)+ i.contact.acceleration[k],
-            Role::ContactPitch => $($ref)+ i.contact.pitch,
-            Role::ContactPitchRate => $($ref)+ i.contact.pitch_rate,
-            Role::ContactPitchAcceleration => $($ref)+ i.contact.pitch_acceleration,
-            Role::SeatPoint(k) => $($ref)+ p.seat.point[k],
-            Role::SeatNormal(k) => $($ref)+ p.seat.normal[k],
-            Role::SeatMaxForce => $($ref)+ p.seat.max_force,
-            Role::PadNormal(k) => $($ref)+ i.pad.normal[k],
-            Role::PadNormalForce => $($ref)+ i.pad.normal_force,
-            Role::PadFriction => $($ref)+ i.pad.friction,
-            _ => return None,
-        })
-    }};
-}
 
 impl State {
     /// The status of a result that merits a warning (the message is logged in any case).
@@ -138,115 +94,41 @@ impl State {
         s
     }
 
-    /// The Real inputs and parameters.
+    /// The Real inputs and parameters (and outputs, which the bridge never sets).
     fn real_mut(&mut self, role: Role) -> Option<&mut f64> {
-        real_slots!(self, role, &mut)
+        match self.place_mut(role) {
+            PlaceMut::Real(x) => Some(x),
+            _ => None,
+        }
     }
 
-    fn real(&self, role: Role, n_leg: usize) -> Option<f64> {
-        let o = &self.outputs;
-        Some(match role {
-            Role::Tau(l) => o.tau[l],
-            Role::Length(m) => o.length[m],
-            Role::Speed(m) => o.speed[m],
-            Role::MomentArm { muscle, leg } => o.moment_arm[muscle * n_leg + leg],
-            Role::Force(m) => o.force[m],
-            Role::Activation(m) => o.activation[m],
-            Role::FiberLength(m) => o.fiber_length[m],
-            Role::Fmax(m) => o.fmax[m],
-            Role::Reserve(l) => o.reserve[l],
-            Role::ReactionForce { joint, k } => o.reaction_force[3 * joint + k],
-            Role::ReactionMoment { joint, k } => o.reaction_moment[3 * joint + k],
-            Role::TauMax(l) => o.tau_max[l],
-            Role::TauMin(l) => o.tau_min[l],
-            Role::HipAxisMaxTorque => o.hip_axis_max_torque,
-            Role::TorqueRatioMax => o.torque_ratio_max,
-            Role::QddMax(l) => o.qdd_max[l],
-            Role::QddMin(l) => o.qdd_min[l],
-            Role::QddRatioMax => o.qdd_ratio_max,
-            Role::FootMaxForce => o.foot_max_force,
-            Role::FootMaxAcceleration => o.foot_max_acceleration,
-            Role::Fatigue(m) => o.fatigue[m],
-            Role::Ph(m) => o.ph[m],
-            Role::LegQ(l) => o.leg_q[l],
-            Role::LegQd(l) => o.leg_qd[l],
-            Role::LegQdd(l) => o.leg_qdd[l],
-            Role::ContactPositionError => o.contact_position_error,
-            Role::ContactPitchError => o.contact_pitch_error,
-            Role::SeatForce => o.seat_force,
-            Role::SeatForceVector(k) => o.seat_force_vector[k],
-            Role::FootForceApplied(k) => o.foot_force[k],
-            Role::FootForceAngle => o.foot_force_angle,
-            Role::FootForceLateral => o.foot_force_lateral,
-            Role::PadMaxForce => o.pad_max_force,
-            Role::PadDemand => o.pad_demand,
-            Role::Polygon(k) => o.polygon[k],
-            r => return self.input_or_param(r),
-        })
-    }
-
-    /// Inputs and parameters read back.
-    fn input_or_param(&self, role: Role) -> Option<f64> {
-        real_slots!(self, role, &).copied()
+    fn real(&self, role: Role) -> Option<f64> {
+        match self.place(role) {
+            Place::Real(x) => Some(*x),
+            _ => None,
+        }
     }
 
     fn integer(&self, role: Role) -> Option<i32> {
-        let p = &self.params;
-        Some(match role {
-            Role::Derivatives => p.derivatives as i32,
-            Role::Criterion => p.so.criterion as i32,
-            Role::Tendon => p.so.tendon as i32,
-            Role::CapacityMode => p.capacity.mode as i32,
-            Role::FatigueModel => p.fatigue_model as i32,
-            Role::Exertion => p.exertion as i32,
-            Role::WarningStatus => self.warnings_as_ok as i32,
-            Role::MotionInput => p.motion_input as i32,
-            Role::FootLoad => p.foot_load as i32,
-            Role::CapacityPolygon => p.capacity.polygon as i32,
-            _ => return None,
-        })
+        match self.place(role) {
+            Place::Integer(x) => Some(x),
+            _ => None,
+        }
     }
 
-    /// Sets an Integer parameter through its mode's `TryFrom<i32>`.
+    /// Sets an Integer parameter through its choice's `TryFrom<i32>`.
     fn set_integer(&mut self, role: Role, x: i32) -> Result<(), String> {
-        let p = &mut self.params;
-        match role {
-            Role::Derivatives => p.derivatives = x.try_into()?,
-            Role::Criterion => p.so.criterion = x.try_into()?,
-            Role::Tendon => p.so.tendon = x.try_into()?,
-            Role::CapacityMode => p.capacity.mode = x.try_into()?,
-            Role::FatigueModel => p.fatigue_model = x.try_into()?,
-            Role::Exertion => p.exertion = x.try_into()?,
-            Role::MotionInput => p.motion_input = x.try_into()?,
-            Role::FootLoad => p.foot_load = x.try_into()?,
-            Role::CapacityPolygon => {
-                p.capacity.polygon = match x {
-                    0 => false,
-                    1 => true,
-                    _ => return Err(format!("capacity_polygon {x}: 0 or 1")),
-                }
-            }
-            Role::WarningStatus => {
-                self.warnings_as_ok = match x {
-                    0 => false,
-                    1 => true,
-                    _ => return Err(format!("warning_status {x}: 0 or 1")),
-                }
-            }
-            r => return Err(format!("{r:?} is not an Integer variable")),
+        match self.place_mut(role) {
+            PlaceMut::Integer(c) => c.set(x),
+            _ => Err(format!("{role:?} is not an Integer variable")),
         }
-        Ok(())
     }
 
     fn boolean(&self, role: Role) -> Option<bool> {
-        Some(match role {
-            Role::Feasible => self.outputs.feasible,
-            Role::FootSingular => self.outputs.foot_singular,
-            Role::CapacityFeasible => self.outputs.capacity_feasible,
-            Role::CapacityFailed(k) => self.outputs.capacity_failed[k],
-            Role::OutOfReach => self.outputs.out_of_reach,
-            _ => return None,
-        })
+        match self.place(role) {
+            Place::Boolean(x) => Some(x),
+            _ => None,
+        }
     }
 }
 
@@ -260,13 +142,12 @@ pub struct LegApp {
     warned: Vec<bool>,
     /// The importer's resource folder (relative `model` paths start there).
     resources: Option<PathBuf>,
-    /// `st.model_file` as a C string for fmi2GetString.
-    model_file: CString,
+    /// The String variables' values as C strings for fmi2GetString, per value reference
+    /// (made when read: a pointer stays valid until that variable is read again).
+    c_strings: Vec<Option<CString>>,
     /// Built for its own model data ([`LegApp::for_model_json`]): the `model` parameter,
     /// which swaps in variants of an FMU's built-in model, does not apply.
     own_model: bool,
-    /// `model_hash` as a C string for fmi2GetString.
-    model_hash: CString,
     /// The leg is configured for the parameters in `st` ([`Leg::configure`]): false after a
     /// parameter was set, so that the next evaluation, whenever it comes (an output read in
     /// initialization mode, fmi2ExitInitializationMode), runs with them.
@@ -326,13 +207,12 @@ impl LegApp {
         };
         Ok(LegApp {
             warned: vec![false; vars.len()],
-            model_hash: CString::new(st.model_hash.as_str()).expect("hex digits"),
+            c_strings: vec![None; vars.len()],
             start: st.clone(),
             st,
             vars,
             leg,
             resources: None,
-            model_file: CString::default(),
             own_model: false,
             configured: false,
             logged: None,
@@ -381,7 +261,6 @@ impl LegApp {
         st.loaded_from = want;
         st.dirty = true;
         self.configured = false;
-        self.model_hash = CString::new(st.model_hash.as_str()).expect("hex digits");
         log.log(
             Status::Ok,
             crate::fmi::Category::Calls,
@@ -499,19 +378,17 @@ impl LegApp {
             }
             status = st.warning();
         }
-        let n_leg = st.outputs.tau.len();
-        if st.outputs.all_finite() {
+        if st.outputs_finite() {
             return status;
         }
         if let Some(v) = self.vars.iter().find(|v| {
-            v.causality == Causality::Output
-                && st.real(v.role, n_leg).is_some_and(|x| !x.is_finite())
+            v.causality == Causality::Output && st.real(v.role).is_some_and(|x| !x.is_finite())
         }) {
             log.error(format_args!(
                 "{}: the model gave {} = {} at time {}",
                 log.call(),
                 v.name,
-                st.real(v.role, n_leg).unwrap_or(f64::NAN),
+                st.real(v.role).unwrap_or(f64::NAN),
                 st.time
             ));
             return Status::Error;
@@ -540,7 +417,6 @@ impl Slave for LegApp {
         self.st.clone_from(&self.start);
         self.st.loaded_from = loaded;
         self.warned.fill(false);
-        self.model_file = CString::default();
         if let Err(e) = self.load_model(log) {
             log.error(format_args!("fmi2Reset: {e}"));
             return Status::Error;
@@ -650,12 +526,8 @@ impl Slave for LegApp {
                 }
             }
         }
-        let n_leg = self.st.outputs.tau.len();
         for (&r, out) in vr.iter().zip(value) {
-            *out = self
-                .st
-                .real(self.vars[r as usize].role, n_leg)
-                .expect("Real role");
+            *out = self.st.real(self.vars[r as usize].role).expect("Real role");
         }
         Status::Ok
     }
@@ -825,11 +697,16 @@ impl Slave for LegApp {
         let Some(v) = self.var(vr, Type::String, log) else {
             return Err(Status::Refused);
         };
-        Ok(match v.role {
-            Role::ModelFile => self.model_file.as_c_str(),
-            Role::ModelHash => self.model_hash.as_c_str(),
-            role => unreachable!("String variable with role {role:?}"),
-        })
+        let role = v.role;
+        let Place::Str(s) = self.st.place(role) else {
+            unreachable!("String variable with role {role:?}")
+        };
+        let c = &mut self.c_strings[vr as usize];
+        if c.as_ref().is_none_or(|c| c.as_bytes() != s.as_bytes()) {
+            // Every String the bridge holds was checked free of NUL when set or loaded.
+            *c = Some(CString::new(s).expect("no NUL in a String variable"));
+        }
+        Ok(c.as_deref().expect("just made"))
     }
 
     fn set_string(&mut self, vr: &[u32], value: &[&CStr], phase: Phase, log: &Logger) -> Status {
@@ -847,13 +724,11 @@ impl Slave for LegApp {
             }
         }
         for (&r, v) in vr.iter().zip(value) {
-            match self.vars[r as usize].role {
-                Role::ModelFile => {
-                    self.model_file = (*v).to_owned();
-                    self.st.model_file = v.to_str().expect("checked UTF-8").to_owned();
-                }
-                role => unreachable!("settable String variable with role {role:?}"),
-            }
+            let role = self.vars[r as usize].role;
+            let PlaceMut::Str(s) = self.st.place_mut(role) else {
+                unreachable!("String variable with role {role:?}")
+            };
+            v.to_str().expect("checked UTF-8").clone_into(s);
         }
         Status::Ok
     }
@@ -884,8 +759,6 @@ impl Slave for LegApp {
         } else {
             self.same_model(from)?;
         }
-        self.model_file = CString::new(from.model_file.as_str()).expect("checked: no NUL");
-        self.model_hash = CString::new(from.model_hash.as_str()).expect("hex digits");
         self.st.clone_from(from);
         self.leg.restore(&self.st.params, &self.st.memory);
         self.configured = true;
@@ -997,52 +870,15 @@ impl LegApp {
             return Err("FMU state: stopTime is not finite".into());
         }
         let want = &self.start;
-        let sizes = |s: &State| {
-            let (i, p, o) = (&s.inputs, &s.params, &s.outputs);
-            [
-                i.q.len(),
-                i.qd.len(),
-                i.qdd.len(),
-                i.capacity.torque_ratio.len(),
-                i.capacity.acceleration_ratio.len(),
-                i.exertion.len(),
-                o.leg_q.len(),
-                o.leg_qd.len(),
-                o.leg_qdd.len(),
-                o.polygon.len(),
-                p.strength.len(),
-                p.three_compartment.len(),
-                o.tau.len(),
-                o.length.len(),
-                o.speed.len(),
-                o.moment_arm.len(),
-                o.force.len(),
-                o.activation.len(),
-                o.fiber_length.len(),
-                o.fmax.len(),
-                o.reserve.len(),
-                o.reaction_force.len(),
-                o.reaction_moment.len(),
-                o.tau_max.len(),
-                o.tau_min.len(),
-                o.qdd_max.len(),
-                o.qdd_min.len(),
-                o.fatigue.len(),
-                o.ph.len(),
-            ]
-        };
-        if sizes(s) != sizes(want) {
+        if s.sizes() != want.sizes() {
             return Err("FMU state is for a model of another size".into());
         }
         // What the variables hold must be what the setters accept and outputs can be.
-        let n_leg = s.outputs.tau.len();
         for v in &self.vars {
             let bad = match (v.ty, v.causality) {
-                (Type::Real, Causality::Output) => {
-                    s.real(v.role, n_leg).is_some_and(|x| !x.is_finite())
-                }
+                (Type::Real, Causality::Output) => s.real(v.role).is_some_and(|x| !x.is_finite()),
                 (Type::Real, _) => s
-                    .real(v.role, n_leg)
+                    .real(v.role)
                     .is_some_and(|x| !(x.is_finite() && (v.min..=v.max).contains(&x))),
                 (Type::Integer, _) => s
                     .integer(v.role)

@@ -3,6 +3,7 @@
 
 pub mod app;
 pub mod model_file;
+mod places;
 pub use myofmu_interface as interface;
 
 pub use app::LegApp;

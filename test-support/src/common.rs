@@ -273,3 +273,12 @@ pub fn opensim_not_in_equilibrium(m: &myofmu::muscle::Thelen, a: f64, fiber: f64
         * cos;
     strongest < ft - 1.0
 }
+
+/// Whether every number of the outputs is finite: serde_json writes a NaN or an infinity as
+/// `null`, and the outputs have no other null (every field, from the type; the FMU checks its
+/// Real outputs from the variable table instead).
+pub fn outputs_finite(out: &myofmu::leg::Outputs) -> bool {
+    !serde_json::to_string(out)
+        .expect("outputs encode")
+        .contains("null")
+}

@@ -85,7 +85,7 @@ fn locked_coordinates_are_held_still_and_said_once_per_transition() {
             if agree { 0 } else { bits },
             "step {k}"
         );
-        assert!(out.all_finite());
+        assert!(crate::support::common::outputs_finite(&out));
         leg.commit(time, 1e-3, &inputs, &params, &out, &mut mem)
             .unwrap();
     }

@@ -189,7 +189,7 @@ fn the_largest_normal_force_is_what_the_muscles_can_press() {
         assert_eq!(out.feasible, feasible, "{frac}");
         assert_eq!(worst < params.so.reserve_tolerance, feasible);
         assert!((out.pad_demand - frac).abs() < 1e-3);
-        assert!(out.all_finite());
+        assert!(crate::support::common::outputs_finite(&out));
     }
 }
 

@@ -124,6 +124,7 @@ macro_rules! bridge_rows {
             }
 
             /// The length of every array a family of variables indexes, in table order.
+            #[allow(clippy::vec_init_then_push)] // one push a row, from the table
             pub(super) fn sizes(&self) -> Vec<usize> {
                 let $st = self;
                 let mut v = Vec::new();

@@ -11,7 +11,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use fmi_sys::fmi2::*;
-use myofmu::fmi::exports::*;
+use myofmu::fmu::exports::*;
 use myofmu::fmu::interface::{self, Causality, Spec, Type};
 use myofmu::model::{ContactTarget, FootContact, Model, Start, Workspace};
 

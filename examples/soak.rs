@@ -24,7 +24,7 @@ use std::sync::atomic::{AtomicIsize, AtomicUsize, Ordering::Relaxed};
 use std::time::Instant;
 
 use fmi_sys::fmi2::*;
-use myofmu::fmi::exports::*;
+use myofmu::fmu::exports::*;
 use myofmu::fmu::interface::Type;
 
 use myofmu_test_support::trial;

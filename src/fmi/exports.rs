@@ -1,11 +1,13 @@
-//! The 34 C entry points of FMI 2.0 co-simulation. Each one goes through
-//! [`instance::call`] (pointer, allowed state, call logging, panics) and forwards to the
-//! [`Slave`] below; this is the only place the glue names the slave.
-//!
-//! Signatures use fmi-sys's C type names, so cbindgen writes a header that a test compiles
-//! against the official fmi2Functions.h.
-#![allow(non_snake_case)]
-#![allow(clippy::missing_safety_doc)] // The FMI 2.0 standard is the contract.
+// The 34 C entry points of FMI 2.0 co-simulation, written against a slave type `S` that this
+// file does not name: `export_fmi2!(SlaveType)` (src/fmi/mod.rs), invoked by the bridge,
+// compiles this file inside a module where `type S = SlaveType`. Each entry point goes
+// through `instance::call` (pointer, allowed state, call logging, panics) and forwards to the
+// `Slave` S.
+//
+// A plain file of plain functions (no inner attributes or `//!` docs: `include!` takes items
+// only), not a macro body, so that cbindgen (build.rs) reads the signatures as they are and
+// writes a header that a test compiles against the official fmi2Functions.h. Signatures use
+// fmi-sys's C type names for that.
 
 use std::ffi::{c_char, CStr};
 
@@ -15,12 +17,9 @@ use fmi_sys::fmi2::{
     fmi2StatusKind_fmi2Terminated, fmi2String, fmi2Type, fmi2ValueReference,
 };
 
-use super::fmustate::{Envelope, Snapshot};
-use super::instance::{self, c_str, call, Instance};
-use super::{Func, MachineState, Slave, Status};
-
-/// The slave these entry points run.
-type S = crate::fmu::app::LegApp;
+use crate::fmi::fmustate::{Envelope, Snapshot};
+use crate::fmi::instance::{self, c_str, call, Instance};
+use crate::fmi::{Func, Logger, MachineState, Phase, Slave, Status};
 
 /// A C array argument as a slice; `None` (after logging) if NULL with a non-zero length.
 unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str, inst: &Instance<S>) -> Option<&'a [T]> {
@@ -199,7 +198,7 @@ unsafe fn get_values<T>(
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *mut T,
-    get: fn(&mut S, &[u32], &mut [T], &super::Logger) -> Status,
+    get: fn(&mut S, &[u32], &mut [T], &Logger) -> Status,
 ) -> fmi2Status {
     unsafe {
         call::<S>(c, func, |inst| {
@@ -214,7 +213,7 @@ unsafe fn get_values<T>(
     }
 }
 
-type Setter<T> = fn(&mut S, &[u32], &[T], super::Phase, &super::Logger) -> Status;
+type Setter<T> = fn(&mut S, &[u32], &[T], Phase, &Logger) -> Status;
 
 unsafe fn set_values<T>(
     c: fmi2Component,

@@ -1,5 +1,6 @@
 //! The bridge between the leg model and the FMI glue: the variable table ([`interface`], the
-//! `myofmu-interface` crate that build.rs also uses) and the slave that steps the model ([`app`]).
+//! `myofmu-interface` crate that build.rs also uses), the slave that steps the model ([`app`])
+//! and the FMI C entry points instantiated for it ([`exports`]).
 
 pub mod app;
 pub mod model_file;
@@ -7,6 +8,8 @@ mod places;
 pub use myofmu_interface as interface;
 
 pub use app::LegApp;
+
+crate::fmi::export_fmi2!(LegApp);
 
 /// The GUID of this build (computed by build.rs from the model data and the interface).
 pub const GUID: &str = env!("MYOFMU_GUID");

@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use fmi_sys::fmi2::*;
-use myofmu::fmi::exports::*;
+use myofmu::fmu::exports::*;
 
 #[allow(unused_imports)]
 pub use fmi_sys::fmi2::{

@@ -9,7 +9,7 @@ use fmi_support::*;
 /// fmi2GetReal of `outs` into `values` (preallocated), through the C entry point.
 fn read_outputs(f: &Fmu, outs: &[u32], values: &mut [f64]) {
     let s = unsafe {
-        myofmu::fmi::exports::fmi2GetReal(f.c, outs.as_ptr(), outs.len(), values.as_mut_ptr())
+        myofmu::fmu::exports::fmi2GetReal(f.c, outs.as_ptr(), outs.len(), values.as_mut_ptr())
     };
     assert_eq!(s, OK);
 }
@@ -92,7 +92,7 @@ unsafe extern "C" fn count_message(
 #[test]
 fn warning_and_logged_steps_allocate_nothing() {
     use fmi_sys::fmi2::*;
-    use myofmu::fmi::exports::*;
+    use myofmu::fmu::exports::*;
     let logger = crate::support::variadic_logger::variadic(count_message);
     let cb = callbacks_with(logger);
     let name = std::ffi::CString::new("alloc-warn").unwrap();
@@ -200,7 +200,7 @@ fn a_loaded_model_steps_without_allocating() {
     .unwrap();
     let p = path.as_ptr();
     assert_eq!(
-        unsafe { myofmu::fmi::exports::fmi2SetString(f.c, &vr("model"), 1, &p) },
+        unsafe { myofmu::fmu::exports::fmi2SetString(f.c, &vr("model"), 1, &p) },
         OK
     );
     f.init(0.0);

@@ -5,7 +5,7 @@ use std::ffi::CStr;
 
 use fmi_support::*;
 use fmi_sys::fmi2::*;
-use myofmu::fmi::exports::*;
+use myofmu::fmu::exports::*;
 
 #[test]
 fn wrong_state_calls_fail_with_a_message_and_the_instance_lives_on() {

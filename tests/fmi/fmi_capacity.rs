@@ -6,7 +6,7 @@ use crate::support::fmi_support;
 use fmi_support::*;
 use fmi_sys::fmi2::fmi2FMUstate;
 use myofmu::capacity::{Slot, CAPACITY_LP_FAMILIES};
-use myofmu::fmi::exports::*;
+use myofmu::fmu::exports::*;
 use myofmu::model::{ExternalLoad, Model, Workspace};
 use myofmu::solver::Status as SolverStatus;
 

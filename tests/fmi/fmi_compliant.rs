@@ -37,7 +37,7 @@ fn instance(tendon: i32, q0: &[f64], qd: &[f64]) -> Fmu {
     assert_eq!(f.set_integer(&[vr("tendon")], &[tendon]), OK);
     f.setup(0.0);
     set_leg(&f, q0, qd);
-    let s = unsafe { myofmu::fmi::exports::fmi2ExitInitializationMode(f.c) };
+    let s = unsafe { myofmu::fmu::exports::fmi2ExitInitializationMode(f.c) };
     assert!(s <= WARNING, "{:?}", f.messages());
     f
 }
@@ -242,7 +242,7 @@ fn bounds_do_not_depend_on_the_step_size() {
 #[test]
 fn rollback_replays_compliant_steps() {
     use fmi_sys::fmi2::fmi2FMUstate;
-    use myofmu::fmi::exports::{fmi2FreeFMUstate, fmi2GetFMUstate, fmi2SetFMUstate};
+    use myofmu::fmu::exports::{fmi2FreeFMUstate, fmi2GetFMUstate, fmi2SetFMUstate};
     let f = Fmu::new("rollback");
     assert_eq!(f.set_integer(&[vr("tendon"), vr("criterion")], &[1, 6]), OK);
     f.init(0.0);

@@ -7,7 +7,7 @@ use crate::support::fmi_support;
 use fmi_support::*;
 use fmi_sys::fmi2::fmi2FMUstate;
 use myofmu::fatigue::{Fatigue, FatigueModel};
-use myofmu::fmi::exports::*;
+use myofmu::fmu::exports::*;
 
 fn muscles() -> Vec<String> {
     spec().muscles.clone()

@@ -6,7 +6,7 @@ use crate::support::{contact_target, fmi_support};
 use contact_target::{names, posture, Target, POINT};
 use fmi_support::*;
 use fmi_sys::fmi2::fmi2FMUstate;
-use myofmu::fmi::exports::*;
+use myofmu::fmu::exports::*;
 
 fn contact_fmu(name: &str) -> Fmu {
     let f = Fmu::new(name);

@@ -312,7 +312,7 @@ fn initial_outputs_declare_the_parameters_they_depend_on() {
         f.setup(0.0);
         f.set("q.knee_angle_r", -0.6);
         f.set("qd.hip_flexion_r", 0.8);
-        unsafe { myofmu::fmi::exports::fmi2ExitInitializationMode(f.c) };
+        unsafe { myofmu::fmu::exports::fmi2ExitInitializationMode(f.c) };
         f.outputs()
     };
     let base = outputs_after(&|_| {});

@@ -8,7 +8,7 @@ use crate::support::{common, fmi_support};
 
 use fmi_support::*;
 use fmi_sys::fmi2::{fmi2FMUstate, fmi2Status, fmi2String};
-use myofmu::fmi::exports::*;
+use myofmu::fmu::exports::*;
 use myofmu::fmu::interface::Role;
 use myofmu::model::{ExternalLoad, Model, Workspace};
 use std::ffi::{CStr, CString};

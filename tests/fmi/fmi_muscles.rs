@@ -5,7 +5,7 @@ use crate::support::fmi_support;
 
 use fmi_support::*;
 use fmi_sys::fmi2::fmi2FMUstate;
-use myofmu::fmi::exports::*;
+use myofmu::fmu::exports::*;
 
 const H: f64 = 0.01;
 

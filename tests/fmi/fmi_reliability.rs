@@ -19,7 +19,7 @@ use std::time::Duration;
 use crate::support::{common, fmi_support};
 use fmi_support::*;
 use fmi_sys::fmi2::{fmi2FMUstate, fmi2Status, fmi2String};
-use myofmu::fmi::exports::*;
+use myofmu::fmu::exports::*;
 
 const H: f64 = 0.01;
 

@@ -3,7 +3,7 @@
 use crate::support::fmi_support;
 
 use fmi_support::*;
-use myofmu::fmi::exports::*;
+use myofmu::fmu::exports::*;
 
 #[test]
 fn nan_and_infinite_inputs_are_refused_naming_the_variable() {

@@ -4,7 +4,7 @@ use std::ffi::{c_char, CString};
 use crate::support::fmi_support::*;
 use crate::{no_panic, report, Rng};
 use fmi_sys::fmi2::*;
-use myofmu::fmi::exports::*;
+use myofmu::fmu::exports::*;
 use myofmu::fmu::interface::{Causality, Type, Variable};
 
 const DISCARD: fmi2Status = fmi2Status_fmi2Discard;

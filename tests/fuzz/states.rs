@@ -4,7 +4,7 @@ use std::ffi::c_char;
 use crate::support::fmi_support::*;
 use crate::{no_panic, report, Rng};
 use fmi_sys::fmi2::*;
-use myofmu::fmi::exports::*;
+use myofmu::fmu::exports::*;
 
 /// A serialized state after a few steps of the trial-like motion, with fatigue on.
 fn valid_state(f: &Fmu) -> Vec<c_char> {

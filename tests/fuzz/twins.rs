@@ -19,7 +19,7 @@ use crate::support::contact_target::{Target, POINT};
 use crate::support::{common, fmi_support::*};
 use crate::{no_panic, report, Rng};
 use fmi_sys::fmi2::*;
-use myofmu::fmi::exports::*;
+use myofmu::fmu::exports::*;
 use myofmu::fmu::interface::{Causality, Type};
 
 #[derive(Clone, Debug)]

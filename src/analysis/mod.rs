@@ -2,4 +2,7 @@
 //! static optimisation (muscle forces, reserves) and, through the model, joint reactions.
 pub mod static_opt;
 
-pub use static_opt::{Carry, Criterion, Previous, SoSettings, StaticOptimization, TendonMode};
+pub use static_opt::{
+    Carry, Criterion, Extras, Pad, Previous, Shape, SoSettings, StaticOptimization, Support,
+    TendonMode,
+};

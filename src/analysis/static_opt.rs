@@ -27,18 +27,17 @@
 //! muscles cannot.
 //!
 //! A support (the seat under the thigh) is one more variable: a pushing-only force of up to
-//! `support_max` newtons whose generalized force per newton is `support_column` (set by the
-//! caller for the step). Its variable is the fraction of `support_max` it uses, priced at
+//! `max` newtons whose generalized force per newton is `column` (a [`Support`] the caller gives
+//! the step in its [`Extras`]). Its variable is the fraction of `support_max` it uses, priced at
 //! [`SUPPORT_PRICE`] of a reserve (of a muscle at full activation, or of the most expensive one
 //! at full force): a passive structure carries what it can before any muscle does, and it
 //! cannot push harder than the task needs without muscles pulling against it, which costs
 //! more. Criterion 4 leaves it out of the max.
 //!
-//! A pad the foot presses (the foot force chosen by the leg, `pad_enabled`) adds two more:
-//! the tangential components of the foot force on the pad as fractions of the normal force,
-//! held in the disk `|u| ≤ pad_bound` (the exact Coulomb cone at the given normal force, a
-//! [`crate::solver::Disk`] of the kernel) with `pad_columns` their generalized forces per
-//! unit. The normal part is the caller's: it is in the inverse dynamics the rows meet. Their
+//! A pad the foot presses (the foot force chosen by the leg, a [`Pad`] in the [`Extras`]) adds
+//! two more: the tangential components of the foot force on the pad as fractions of the normal
+//! force, held in the disk `|u| ≤ bound` (the exact Coulomb cone at the given normal force, a
+//! [`crate::solver::Disk`] of the kernel) with `columns` their generalized forces per unit. The normal part is the caller's: it is in the inverse dynamics the rows meet. Their
 //! price, [`PAD_PRICE`] of a reserve on `|u|²` (`|u|^p` under criteria 5 and 6), only makes
 //! the problem strictly convex: the direction is the one the muscles find cheapest.
 use crate::model::{Model, MuscleModels, Workspace, PELVIS_DOF};
@@ -167,24 +166,13 @@ pub struct StaticOptimization {
     /// Affine force model per muscle: F = f0 + a s.
     f0: Vec<f64>,
     s: Vec<f64>,
-    /// Per-muscle scale of the active (contractile) force only, 0..1: what fatigue leaves
-    /// (Komura eq. 45). Passive and tendon forces keep `strength`. Default 1; the caller sets
-    /// it before [`StaticOptimization::solve`].
-    pub active_scale: Vec<f64>,
-    /// The support: generalized force per newton at each leg coordinate, and its largest
-    /// force (N; 0: no support). Set by the caller before [`StaticOptimization::solve`].
-    pub support_column: Vec<f64>,
-    pub support_max: f64,
+    /// The extra variables of the last problem (or of the warm start put back), and the
+    /// radius of its pad's disk.
+    shape: Shape,
+    pad_radius: f64,
     /// The support's force this step (N, pushing).
     pub support_force: f64,
-    /// The pad: whether it takes part (fixed for a run: it sets the problem's shape), per
-    /// tangential direction the generalized force per unit fraction of the normal force, and
-    /// the radius of the disk the two fractions lie in (the friction coefficient; 0 without a
-    /// normal force). Set by the caller.
-    pub pad_enabled: bool,
-    pub pad_columns: [Vec<f64>; 2],
-    pub pad_bound: f64,
-    /// The tangential fractions this step.
+    /// The pad's tangential fractions this step.
     pub pad_tangential: [f64; 2],
     /// Results.
     pub force: Vec<f64>,
@@ -201,6 +189,62 @@ pub struct StaticOptimization {
     pub iterations: u32,
     /// The leg coordinates the model locks (bits): their rows are the locks' (see `solve`).
     locked: u64,
+}
+
+/// A support for one step (the seat under the thigh): a pushing-only force of up to `max`
+/// newtons (it takes part when `max` is positive and finite) whose generalized force per
+/// newton at each leg coordinate is `column`.
+#[derive(Clone, Copy, Debug)]
+pub struct Support<'a> {
+    pub column: &'a [f64],
+    pub max: f64,
+}
+
+/// A pad the foot presses for one step: per tangential direction the generalized force per
+/// unit fraction of the normal force, and the radius of the disk the two fractions lie in
+/// (the friction coefficient; 0 without a normal force).
+#[derive(Clone, Copy, Debug)]
+pub struct Pad<'a> {
+    pub columns: [&'a [f64]; 2],
+    pub bound: f64,
+}
+
+/// What a caller adds to one step's problem besides the muscles and the reserves (none by
+/// default). Borrowed for the solve only.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Extras<'a> {
+    /// Per-muscle scale of the active (contractile) force only, 0..1: what fatigue leaves
+    /// (Komura eq. 45). Passive and tendon forces keep `strength`. `None`: 1.
+    pub active_scale: Option<&'a [f64]>,
+    pub support: Option<Support<'a>>,
+    /// Its presence is fixed for a run: it sets the problem's shape (see [`Shape`]).
+    pub pad: Option<Pad<'a>>,
+}
+
+impl Extras<'_> {
+    /// The extra variables these add.
+    pub fn shape(&self) -> Shape {
+        Shape::new(self.support.map_or(0.0, |s| s.max), self.pad.is_some())
+    }
+}
+
+/// Which extra variables a problem has besides the muscles and reserves: its shape, and its
+/// warm start's ([`StaticOptimization::set_warm_start`]). Fixed for a run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Shape {
+    pub support: bool,
+    pub pad: bool,
+}
+
+impl Shape {
+    /// A support of up to `support_max` newtons takes part when that is positive and finite
+    /// (a variable fixed at 0 would leave an interior-point method no interior).
+    pub fn new(support_max: f64, pad: bool) -> Shape {
+        Shape {
+            support: support_max > 0.0 && support_max.is_finite(),
+            pad,
+        }
+    }
 }
 
 /// What the previous committed step leaves to this one (the caller keeps it, e.g. in the FMU
@@ -242,13 +286,9 @@ impl StaticOptimization {
             scale: vec![0.0; n],
             f0: vec![0.0; nm],
             s: vec![0.0; nm],
-            active_scale: vec![1.0; nm],
-            support_column: vec![0.0; m],
-            support_max: 0.0,
+            shape: Shape::default(),
+            pad_radius: 0.0,
             support_force: 0.0,
-            pad_enabled: false,
-            pad_columns: [vec![0.0; m], vec![0.0; m]],
-            pad_bound: 0.0,
             pad_tangential: [0.0; 2],
             force: vec![0.0; nm],
             activation: vec![0.0; nm],
@@ -271,12 +311,18 @@ impl StaticOptimization {
     }
 
     /// Force bounds at the current lengths and speeds (after `model.evaluate`), scaled per
-    /// muscle by `strength` (strength scale times fatigue capacity): fills `fmin`, `fmax` and
-    /// the affine force model.
-    pub fn bounds(&mut self, ws: &Workspace, settings: &SoSettings, strength: &[f64]) {
+    /// muscle by `strength` (strength scale times fatigue capacity) and their active part by
+    /// `active_scale` (`None`: 1): fills `fmin`, `fmax` and the affine force model.
+    pub fn bounds(
+        &mut self,
+        ws: &Workspace,
+        settings: &SoSettings,
+        strength: &[f64],
+        active_scale: Option<&[f64]>,
+    ) {
         for (i, th) in self.muscles.iter().enumerate() {
             let (lmt, vmt, k) = (ws.length[i], ws.speed[i], strength[i]);
-            let ka = self.active_scale[i];
+            let ka = active_scale.map_or(1.0, |a| a[i]);
             let amin = th.minimum_activation;
             match settings.tendon {
                 TendonMode::Rigid => {
@@ -301,7 +347,7 @@ impl StaticOptimization {
 
     /// Solves one step after `model.evaluate` (`ws.tau` is the inverse dynamics to meet),
     /// with `strength` per muscle (strength scale times fatigue capacity) and what the previous
-    /// step left (`None` on the first step).
+    /// step left (`None` on the first step): the muscles and the reserves alone.
     pub fn solve(
         &mut self,
         model: &Model,
@@ -310,18 +356,78 @@ impl StaticOptimization {
         prev: Option<&Previous>,
         strength: &[f64],
     ) -> Status {
+        self.solve_with(model, ws, settings, prev, strength, &Extras::default())
+    }
+
+    /// [`StaticOptimization::solve`] with what the caller adds this step (`extras`: the
+    /// fatigue's scale of the active forces, a support, a pad). Its phases: the force bounds,
+    /// the problem's columns, the solve by the criterion's kernel, the referee and the
+    /// degraded answer when the kernel does not converge, the solution read back.
+    pub fn solve_with(
+        &mut self,
+        model: &Model,
+        ws: &Workspace,
+        settings: &SoSettings,
+        prev: Option<&Previous>,
+        strength: &[f64],
+        extras: &Extras,
+    ) -> Status {
         let nm = self.muscles.len();
         let m = model.n_leg();
         // The support's column only when there is one: a variable fixed at 0 would leave an
         // interior-point method no interior.
-        let has_support = self.has_support();
-        let has_pad = self.has_pad();
+        self.shape = extras.shape();
+        self.pad_radius = extras.pad.map_or(0.0, |p| {
+            if p.bound.is_finite() {
+                p.bound.max(0.0)
+            } else {
+                0.0
+            }
+        });
         let n = self.n_variables(nm, m);
-        self.bounds(ws, settings, strength);
+        self.bounds(ws, settings, strength, extras.active_scale);
         let crit = settings.criterion;
         self.degraded = false;
+        let wres = self.muscle_columns(model, ws, settings, prev);
+        self.reserve_columns(nm, m, settings, wres);
+        self.extra_columns(nm, m, extras, wres);
+        self.drop_locked_rows(nm, m, n);
+        let disk = self.pad_disk(nm, m);
+        let mut status = if crit == Criterion::MinMax {
+            self.solve_minmax(m, n, disk)
+        } else {
+            self.solve_weighted(m, n, disk, settings)
+        };
+        if status == Status::MaxIterations
+            && (crit != Criterion::MinMax || self.minmax_info.status.is_solved())
+        {
+            status = self.solve_by_referee(m, n, disk, settings);
+        }
+        if status == Status::MaxIterations {
+            status = self.degrade(nm, m, n, disk, settings);
+        }
+        self.status = status;
+        if !status.is_solved() {
+            return status;
+        }
+        self.read_solution(nm, m, ws, settings, strength, extras);
+        status
+    }
+
+    /// The rows' right-hand side and the muscles' columns, boxes, weights and scales:
+    /// `sum_i r_ic F_i + r_c = tau_c`, `F_i = f0_i + a_i s_i` (activation criteria) or `F_i`.
+    /// Returns the reserves' weight (that of the most expensive muscle at full activation).
+    fn muscle_columns(
+        &mut self,
+        model: &Model,
+        ws: &Workspace,
+        settings: &SoSettings,
+        prev: Option<&Previous>,
+    ) -> f64 {
+        let nm = self.muscles.len();
+        let m = model.n_leg();
+        let crit = settings.criterion;
         let on_act = crit.on_activation();
-        // Rows: sum_i r_ic F_i + r_c = tau_c, F_i = f0_i + a_i s_i (activation criteria) or F_i.
         self.b.copy_from_slice(&ws.tau[..m]);
         let mut wmax: f64 = 0.0;
         for i in 0..nm {
@@ -366,7 +472,15 @@ impl StaticOptimization {
                 w * self.fmax[i] * self.fmax[i]
             });
         }
-        let wres = if on_act || wmax == 0.0 { 1.0 } else { wmax };
+        if on_act || wmax == 0.0 {
+            1.0
+        } else {
+            wmax
+        }
+    }
+
+    /// One reserve per leg coordinate, free, at weight `wres`.
+    fn reserve_columns(&mut self, nm: usize, m: usize, settings: &SoSettings, wres: f64) {
         for c in 0..m {
             let j = nm + c;
             let col = &mut self.a[j * m..(j + 1) * m];
@@ -379,20 +493,23 @@ impl StaticOptimization {
             // isometric force (a smaller scale makes Clarabel fail on large demands).
             self.scale[j] = 1.0;
         }
-        if has_support {
+    }
+
+    /// The support's column (its fraction of `max`) and the pad's two, when they take part.
+    fn extra_columns(&mut self, nm: usize, m: usize, extras: &Extras, wres: f64) {
+        if let (true, Some(support)) = (self.shape.support, extras.support) {
             let j = nm + m;
             let col = &mut self.a[j * m..(j + 1) * m];
-            for (v, g) in col.iter_mut().zip(&self.support_column) {
-                *v = g * self.support_max;
+            for (v, g) in col.iter_mut().zip(support.column) {
+                *v = g * support.max;
             }
             self.lower[j] = 0.0;
             self.upper[j] = 1.0;
             self.weights[j] = SUPPORT_PRICE * wres;
             self.scale[j] = f64::INFINITY;
         }
-        let disk = self.pad_disk(nm, m);
-        if let Some(d) = disk {
-            for (k, column) in self.pad_columns.iter().enumerate() {
+        if let (Some(d), Some(pad)) = (self.pad_disk(nm, m), extras.pad) {
+            for (k, column) in pad.columns.iter().enumerate() {
                 let j = d.first + k;
                 self.a[j * m..(j + 1) * m].copy_from_slice(column);
                 // The disk's bounding box: the kernel holds the pair in the disk itself.
@@ -402,15 +519,194 @@ impl StaticOptimization {
                 self.scale[j] = f64::INFINITY;
             }
         }
-        // A locked coordinate's moment is its lock's to carry: OpenSim's StaticOptimization
-        // asks the muscles for the accelerations of unconstrained coordinates only. Its row
-        // keeps its reserve alone with nothing to meet (the reserve is 0), so the problem's
-        // shape and the warm starts stay those of the model.
+    }
+
+    /// A locked coordinate's moment is its lock's to carry: OpenSim's StaticOptimization
+    /// asks the muscles for the accelerations of unconstrained coordinates only. Its row
+    /// keeps its reserve alone with nothing to meet (the reserve is 0), so the problem's
+    /// shape and the warm starts stay those of the model.
+    fn drop_locked_rows(&mut self, nm: usize, m: usize, n: usize) {
         for c in (0..m).filter(|c| self.locked & 1 << c != 0) {
             self.b[c] = 0.0;
             for j in (0..n).filter(|&j| j != nm + c) {
                 self.a[j * m + c] = 0.0;
             }
+        }
+    }
+
+    /// Criterion 4: the level, then the least-squares forces within its caps (min t + ε Σ x²,
+    /// ε tiny: t* first, then the tie-break; every variable weighs alike, as in the Clarabel
+    /// form it is tested against).
+    fn solve_minmax(&mut self, m: usize, n: usize, disk: Option<Disk>) -> Status {
+        let prob = Problem::new(
+            m,
+            n,
+            &self.a[..m * n],
+            &self.b,
+            &self.lower[..n],
+            &self.upper[..n],
+        )
+        .with_disk(disk);
+        let info = self.minmax.level(
+            &self.scale[..n],
+            &prob,
+            &mut self.minmax_lower[..n],
+            &mut self.minmax_upper[..n],
+        );
+        self.minmax_level = info.level;
+        self.minmax_info = info;
+        self.minmax_qp_iterations = 0;
+        if !info.status.is_solved() {
+            self.iterations = info.pivots;
+            return info.status;
+        }
+        let cost = QuadraticCost::new(&self.unit[..n]);
+        let (mut status, mut iterations) = (Status::Unsolved, 0);
+        // Warm at the slack, then cold (multipliers from far away, another criterion's
+        // or a level whose caps bind other muscles, can stall in this thin box), then
+        // cold in a box 100 times wider, where the kernel converges at once (a pedal
+        // soak had a step that only that solved).
+        for (k, slack) in [MINMAX_SLACK, MINMAX_SLACK, MINMAX_RETRY_SLACK]
+            .into_iter()
+            .enumerate()
+        {
+            if k > 0 {
+                self.solver.reset();
+            }
+            let t = info.level * (1.0 + slack);
+            for j in 0..n {
+                (self.minmax_lower[j], self.minmax_upper[j]) =
+                    cap(self.lower[j], self.upper[j], self.scale[j], t);
+            }
+            let capped = Problem::new(
+                m,
+                n,
+                &self.a[..m * n],
+                &self.b,
+                &self.minmax_lower[..n],
+                &self.minmax_upper[..n],
+            )
+            .with_disk(disk);
+            status = self.solver.solve(&capped, &cost);
+            iterations += self.solver.info().iterations;
+            if status.is_solved() {
+                break;
+            }
+        }
+        self.iterations = info.pivots + iterations;
+        self.minmax_qp_iterations = iterations;
+        status
+    }
+
+    /// Criteria 1-3, 5, 6: the weighted separable cost by the dual kernel, once more from a
+    /// cold start with a larger budget when it runs out of iterations.
+    fn solve_weighted(
+        &mut self,
+        m: usize,
+        n: usize,
+        disk: Option<Disk>,
+        settings: &SoSettings,
+    ) -> Status {
+        self.minmax_level = f64::NAN;
+        let on_act = settings.criterion.on_activation();
+        let prob = Problem::new(
+            m,
+            n,
+            &self.a[..m * n],
+            &self.b,
+            &self.lower[..n],
+            &self.upper[..n],
+        )
+        .with_disk(disk);
+        let (weights, power) = (
+            &self.weights[..n],
+            (on_act && settings.activation_exponent != 2.0).then_some(settings.activation_exponent),
+        );
+        let mut status = solve_separable(&mut self.solver, &prob, weights, power);
+        self.iterations = self.solver.info().iterations;
+        if status == Status::MaxIterations {
+            // A demand far beyond the muscles (a pad pressed near 10^5 N: every N m on the
+            // reserves) starts the Newton steps far from the optimum, where they are
+            // damped: their count grows past the budget meant for a step near the last
+            // one. Once more from a cold start with RETRY_ITERATIONS times the budget.
+            let budget = *self.solver.settings();
+            let more = Settings {
+                max_iter: budget.max_iter * RETRY_ITERATIONS,
+                ..budget
+            };
+            self.solver.reset();
+            self.solver
+                .set_settings(more)
+                .expect("a larger budget is valid");
+            status = solve_separable(&mut self.solver, &prob, weights, power);
+            self.iterations += self.solver.info().iterations;
+            self.solver
+                .set_settings(budget)
+                .expect("the settings it had");
+        }
+        status
+    }
+
+    /// When the kernel still has not converged: a pad variable inside its box whose column
+    /// (the normal force times the foot's Jacobian, 10^4 N m) is priced at PAD_PRICE puts
+    /// curvatures 10^14 apart into the dual, where Newton's steps stall. The referee solves
+    /// the same problem (criterion 4: the last capped one), scaled (Clarabel, interior point:
+    /// 10-20 iterations). This path allocates; the twin fuzzing met it on about 12 of 7000
+    /// steps, all of far-off demands.
+    fn solve_by_referee(
+        &mut self,
+        m: usize,
+        n: usize,
+        disk: Option<Disk>,
+        settings: &SoSettings,
+    ) -> Status {
+        let crit = settings.criterion;
+        let (lo, hi, w, power) = if crit == Criterion::MinMax {
+            (
+                &self.minmax_lower[..n],
+                &self.minmax_upper[..n],
+                &self.unit[..n],
+                2.0,
+            )
+        } else {
+            let p = if crit.on_activation() {
+                settings.activation_exponent
+            } else {
+                2.0
+            };
+            (&self.lower[..n], &self.upper[..n], &self.weights[..n], p)
+        };
+        let p = Problem::new(m, n, &self.a[..m * n], &self.b, lo, hi).with_disk(disk);
+        let r = reference::solve_scaled_reference(&p, w, power);
+        if !r.status.is_solved() {
+            return Status::MaxIterations;
+        }
+        self.solver.adopt(&p, &r.x, &r.lambda);
+        self.iterations += r.iterations;
+        Status::Solved
+    }
+
+    /// Neither solved: the step still has an answer, the one an infeasible demand gets, said
+    /// as such (`degraded`): every muscle and the pad where it costs least, the reserves
+    /// carrying the moments exactly. The fuzzing met this on a few steps in 10^4 of demands
+    /// of 8e4 N m, far beyond any leg.
+    fn degrade(
+        &mut self,
+        nm: usize,
+        m: usize,
+        n: usize,
+        disk: Option<Disk>,
+        settings: &SoSettings,
+    ) -> Status {
+        let mut x: Vec<f64> = (0..n)
+            .map(|j| 0.0f64.clamp(self.lower[j], self.upper[j]))
+            .collect();
+        for c in 0..m {
+            let pushed: f64 = (0..n)
+                .filter(|&j| !(nm..nm + m).contains(&j))
+                .map(|j| self.a[j * m + c] * x[j])
+                .sum();
+            x[nm + c] = (self.b[c] - pushed) / settings.reserve_torque;
         }
         let prob = Problem::new(
             m,
@@ -421,147 +717,24 @@ impl StaticOptimization {
             &self.upper[..n],
         )
         .with_disk(disk);
-        let mut status = if crit == Criterion::MinMax {
-            // The level, then the least-squares forces within its caps (min t + ε Σ x², ε
-            // tiny: t* first, then the tie-break; every variable weighs alike, as in the
-            // Clarabel form it is tested against).
-            let info = self.minmax.level(
-                &self.scale[..n],
-                &prob,
-                &mut self.minmax_lower[..n],
-                &mut self.minmax_upper[..n],
-            );
-            self.minmax_level = info.level;
-            self.minmax_info = info;
-            self.minmax_qp_iterations = 0;
-            if info.status.is_solved() {
-                let cost = QuadraticCost::new(&self.unit[..n]);
-                let (mut status, mut iterations) = (Status::Unsolved, 0);
-                // Warm at the slack, then cold (multipliers from far away, another criterion's
-                // or a level whose caps bind other muscles, can stall in this thin box), then
-                // cold in a box 100 times wider, where the kernel converges at once (a pedal
-                // soak had a step that only that solved).
-                for (k, slack) in [MINMAX_SLACK, MINMAX_SLACK, MINMAX_RETRY_SLACK]
-                    .into_iter()
-                    .enumerate()
-                {
-                    if k > 0 {
-                        self.solver.reset();
-                    }
-                    let t = info.level * (1.0 + slack);
-                    for j in 0..n {
-                        (self.minmax_lower[j], self.minmax_upper[j]) =
-                            cap(self.lower[j], self.upper[j], self.scale[j], t);
-                    }
-                    let capped = Problem::new(
-                        m,
-                        n,
-                        &self.a[..m * n],
-                        &self.b,
-                        &self.minmax_lower[..n],
-                        &self.minmax_upper[..n],
-                    )
-                    .with_disk(disk);
-                    status = self.solver.solve(&capped, &cost);
-                    iterations += self.solver.info().iterations;
-                    if status.is_solved() {
-                        break;
-                    }
-                }
-                self.iterations = info.pivots + iterations;
-                self.minmax_qp_iterations = iterations;
-                status
-            } else {
-                self.iterations = info.pivots;
-                info.status
-            }
-        } else {
-            self.minmax_level = f64::NAN;
-            let (weights, power) = (
-                &self.weights[..n],
-                (on_act && settings.activation_exponent != 2.0)
-                    .then_some(settings.activation_exponent),
-            );
-            let mut status = solve_separable(&mut self.solver, &prob, weights, power);
-            self.iterations = self.solver.info().iterations;
-            if status == Status::MaxIterations {
-                // A demand far beyond the muscles (a pad pressed near 10^5 N: every N m on the
-                // reserves) starts the Newton steps far from the optimum, where they are
-                // damped: their count grows past the budget meant for a step near the last
-                // one. Once more from a cold start with RETRY_ITERATIONS times the budget.
-                let budget = *self.solver.settings();
-                let more = Settings {
-                    max_iter: budget.max_iter * RETRY_ITERATIONS,
-                    ..budget
-                };
-                self.solver.reset();
-                self.solver
-                    .set_settings(more)
-                    .expect("a larger budget is valid");
-                status = solve_separable(&mut self.solver, &prob, weights, power);
-                self.iterations += self.solver.info().iterations;
-                self.solver
-                    .set_settings(budget)
-                    .expect("the settings it had");
-            }
-            status
-        };
-        if status == Status::MaxIterations
-            && (crit != Criterion::MinMax || self.minmax_info.status.is_solved())
-        {
-            // Still not: a pad variable inside its box whose column (the normal force times
-            // the foot's Jacobian, 10^4 N m) is priced at PAD_PRICE puts curvatures 10^14
-            // apart into the dual, where Newton's steps stall. The referee solves the same
-            // problem (criterion 4: the last capped one), scaled (Clarabel, interior point:
-            // 10-20 iterations). This path allocates; the twin fuzzing met it on about 12 of
-            // 7000 steps, all of far-off demands.
-            let (lo, hi, w, power) = if crit == Criterion::MinMax {
-                (
-                    &self.minmax_lower[..n],
-                    &self.minmax_upper[..n],
-                    &self.unit[..n],
-                    2.0,
-                )
-            } else {
-                let p = if on_act {
-                    settings.activation_exponent
-                } else {
-                    2.0
-                };
-                (&self.lower[..n], &self.upper[..n], &self.weights[..n], p)
-            };
-            let p = Problem::new(m, n, &self.a[..m * n], &self.b, lo, hi).with_disk(disk);
-            let r = reference::solve_scaled_reference(&p, w, power);
-            if r.status.is_solved() {
-                self.solver.adopt(&p, &r.x, &r.lambda);
-                self.iterations += r.iterations;
-                status = Status::Solved;
-            }
-        }
-        if status == Status::MaxIterations {
-            // Neither: the step still has an answer, the one an infeasible demand gets, said
-            // as such (`degraded`): every muscle and the pad where it costs least, the
-            // reserves carrying the moments exactly. The fuzzing met this on a few steps in
-            // 10^4 of demands of 8e4 N m, far beyond any leg.
-            let mut x: Vec<f64> = (0..n)
-                .map(|j| 0.0f64.clamp(self.lower[j], self.upper[j]))
-                .collect();
-            for c in 0..m {
-                let pushed: f64 = (0..n)
-                    .filter(|&j| !(nm..nm + m).contains(&j))
-                    .map(|j| self.a[j * m + c] * x[j])
-                    .sum();
-                x[nm + c] = (self.b[c] - pushed) / settings.reserve_torque;
-            }
-            self.solver.adopt(&prob, &x, &vec![0.0; m]);
-            self.degraded = true;
-            status = Status::Solved;
-        }
+        self.solver.adopt(&prob, &x, &vec![0.0; m]);
+        self.degraded = true;
+        Status::Solved
+    }
+
+    /// Forces, activations, fiber lengths, the support's force, the pad's fractions and the
+    /// reserves from the solver's solution; whether the reserves stayed within tolerance.
+    fn read_solution(
+        &mut self,
+        nm: usize,
+        m: usize,
+        ws: &Workspace,
+        settings: &SoSettings,
+        strength: &[f64],
+        extras: &Extras,
+    ) {
+        let on_act = settings.criterion.on_activation();
         let x = self.solver.x();
-        self.status = status;
-        if !status.is_solved() {
-            return status;
-        }
         self.feasible = true;
         for i in 0..nm {
             let th = &self.muscles[i];
@@ -584,10 +757,10 @@ impl StaticOptimization {
                 }
             };
         }
-        self.support_force = if has_support {
-            x[nm + m].max(0.0) * self.support_max
-        } else {
-            0.0
+        let (has_support, has_pad) = (self.shape.support, self.shape.pad);
+        self.support_force = match extras.support {
+            Some(support) if has_support => x[nm + m].max(0.0) * support.max,
+            _ => 0.0,
         };
         self.pad_tangential = if has_pad {
             let j0 = nm + m + usize::from(has_support);
@@ -602,7 +775,6 @@ impl StaticOptimization {
             }
         }
         self.feasible &= !self.degraded;
-        status
     }
 
     /// The last problem solved (rows, columns, bounds) and its weights, for checking the
@@ -628,16 +800,12 @@ impl StaticOptimization {
     fn pad_disk(&self, nm: usize, m: usize) -> Option<Disk> {
         self.has_pad().then(|| Disk {
             first: nm + m + usize::from(self.has_support()),
-            radius: if self.pad_bound.is_finite() {
-                self.pad_bound.max(0.0)
-            } else {
-                0.0
-            },
+            radius: self.pad_radius,
         })
     }
 
     /// The last solution in the solver's variables (activations or forces, then reserves
-    /// over `reserve_torque`, then the support's fraction of `support_max`, then the pad's
+    /// over `reserve_torque`, then the support's fraction of its `max`, then the pad's
     /// tangential fractions).
     pub fn last_x(&self) -> &[f64] {
         self.solver.x()
@@ -649,15 +817,14 @@ impl StaticOptimization {
         self.solver.lambda()
     }
 
-    /// Whether the support takes part (`support_max` positive): set `support_max` (and
-    /// `pad_bound`) before a warm start is put back, so the shape matches.
+    /// Whether the support took part in the last problem (or the warm start put back).
     pub fn has_support(&self) -> bool {
-        self.support_max > 0.0 && self.support_max.is_finite()
+        self.shape.support
     }
 
-    /// Whether the pad takes part (`pad_enabled`).
+    /// Whether the pad took part in the last problem (or the warm start put back).
     pub fn has_pad(&self) -> bool {
-        self.pad_enabled
+        self.shape.pad
     }
 
     /// Variables of this step's problem: muscles, reserves, the support and the pad's.
@@ -675,7 +842,10 @@ impl StaticOptimization {
         self.minmax.set_warm(warm);
     }
 
-    pub fn set_warm_start(&mut self, lambda: &[f64]) -> Result<(), &'static str> {
+    /// Puts multipliers of [`StaticOptimization::warm_start`] back, for problems of `shape`
+    /// (the extras the next solves will have).
+    pub fn set_warm_start(&mut self, lambda: &[f64], shape: Shape) -> Result<(), &'static str> {
+        self.shape = shape;
         let n = self.n_variables(self.muscles.len(), lambda.len());
         self.solver.set_lambda(n, lambda)
     }

@@ -5,9 +5,14 @@
 //!
 //! Use: build [`Capacity`] once from the [`Model`] (immutable), a [`CapacityWorkspace`] per
 //! instance, and per step, after `model.evaluate(&mut ws, q, qd, qdd, &load)`:
-//! 1. muscle force bounds into `cws.f_min`, `cws.f_max` (by [`Capacity::muscle_bounds`] or
-//!    your own, e.g. with fatigue), then
-//! 2. [`Capacity::compute`], which fills `cws.out` and returns a [`CapacityStatus`].
+//! 1. muscle force bounds into `cws.f_min`, `cws.f_max` (by [`Capacity::muscle_bounds`], by
+//!    [`Capacity::bounds_from`] a static optimisation's, or your own), then
+//! 2. [`Capacity::compute`] (or [`Capacity::compute_with`] the [`Supports`] of the step),
+//!    which fills `cws.out` and returns a [`CapacityStatus`].
+//!
+//! Each LP family is a function: `joint` (torques, hip axis, torque ratio), `acceleration`
+//! (the step's dynamics, accelerations, acceleration ratio) and `foot` (foot force and
+//! acceleration, the pad, the polygon), on the machinery of `lp`.
 //!
 //! Nothing allocates per step. Every LP goes through the bounded dual simplex in
 //! [`simplex`], warm-started from its own basis of the previous step; Clarabel
@@ -19,14 +24,18 @@
 // Loops index several parallel per-coordinate arrays at once; ranges read clearer here.
 #![allow(clippy::needless_range_loop)]
 
-pub mod dynamics;
+mod acceleration;
+mod foot;
+mod joint;
+mod lp;
 
-use crate::model::{ExternalLoad, Model, MuscleModels, Workspace, PELVIS_DOF};
+use crate::model::mass_matrix::MassMatrix;
+use crate::model::{ExternalLoad, Model, MuscleModels, Workspace, MAX_LEG, PELVIS_DOF};
 use crate::muscle::FiberVelocity;
 use crate::solver::generators::{self, SLOTS};
-use crate::solver::simplex::{Basis, DualSimplex, Lp, SimplexSettings, MAX_ROWS};
-use crate::solver::{SolveInfo, Status};
-use dynamics::{cholesky, cholesky_solve, mass_matrix, point_jacobian, MassMatrix, MAX_LEG};
+use crate::solver::simplex::{Basis, DualSimplex, SimplexSettings, MAX_ROWS};
+use crate::solver::SolveInfo;
+use lp::{Lps, Task};
 use nalgebra::Vector3;
 
 /// What the other coordinates do while one coordinate's capacity is maximised.
@@ -153,7 +162,7 @@ pub struct CapacityOutputs {
     pub foot_max_force: f64,
     /// Largest acceleration (m/s²) of the foot point along `foot_direction`, foot unloaded.
     pub foot_max_acceleration: f64,
-    /// Largest normal force (N) the foot can press on the pad (`CapacityWorkspace::pad`),
+    /// Largest normal force (N) the foot can press on the pad (`Supports::pad`),
     /// the tangential part free in the Coulomb cone; 0 without a pad.
     pub pad_max_force: f64,
     /// Largest foot force (N) along each polygon direction (`polygon_direction`); zeros
@@ -293,13 +302,6 @@ pub struct CapacityWorkspace {
     /// Generalized forces without the external load (N m): `tau_id` plus the load mapped
     /// back through the foot Jacobian.
     pub tau_own: Vec<f64>,
-    /// Generalized force (N m) of supports other than the foot load, set by the caller for
-    /// the step (the seat under the thigh, as the static optimisation chose it): the muscles
-    /// need only `tau_id − support` in every LP. Zero by default.
-    pub support: [f64; MAX_LEG],
-    /// The pad the foot presses, set by the caller for the step: its normal (ground, unit)
-    /// and friction coefficient; `None`: no pad LP.
-    pub pad: Option<([f64; 3], f64)>,
     chol: MassMatrix,
     /// `M⁻¹ R` per muscle (column-major `n_leg × n_muscles`).
     g: Vec<f64>,
@@ -318,11 +320,32 @@ pub struct CapacityWorkspace {
     upper: Vec<f64>,
 }
 
-/// Box of an LP's scalar variable from a range the constraints already imply (so it never
-/// cuts the optimum), widened so rounding cannot make it bind.
-fn widen(lo: f64, hi: f64) -> (f64, f64) {
-    let w = 1e-3 * (hi - lo).abs().max(lo.abs()).max(hi.abs()) + 1e-6;
-    (lo - w, hi + w)
+/// What holds the leg this step besides its muscles and the load on the foot, given by the
+/// caller to [`Capacity::compute_with`]. None by default.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Supports {
+    /// Generalized force (N m) of supports other than the foot load (the seat under the
+    /// thigh, as the static optimisation chose it): the muscles need only
+    /// `tau_id − support` in every LP.
+    pub support: [f64; MAX_LEG],
+    /// The pad the foot presses; `None`: no pad LP.
+    pub pad: Option<PadContact>,
+}
+
+impl Default for Supports {
+    fn default() -> Self {
+        Supports {
+            support: [0.0; MAX_LEG],
+            pad: None,
+        }
+    }
+}
+
+/// A pad the foot presses: its normal (ground, unit) and friction coefficient.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PadContact {
+    pub normal: [f64; 3],
+    pub friction: f64,
 }
 
 impl CapacityWorkspace {
@@ -398,6 +421,11 @@ impl Capacity {
         }
     }
 
+    /// Whether the model locks leg coordinate `k`.
+    fn is_locked(&self, k: usize) -> bool {
+        self.locked & 1 << k != 0
+    }
+
     /// Zeroes the Jacobian columns of the locked coordinates: no load moves them.
     fn drop_locked_columns(
         &self,
@@ -429,8 +457,6 @@ impl Capacity {
             mass: [0.0; MAX_LEG * MAX_LEG],
             bias: vec![0.0; nl],
             tau_own: vec![0.0; nl],
-            support: [0.0; MAX_LEG],
-            pad: None,
             chol: [0.0; MAX_LEG * MAX_LEG],
             g: vec![0.0; nl * nm],
             bases: vec![Basis::new(nv); Slot::count(nl)],
@@ -469,10 +495,30 @@ impl Capacity {
         }
     }
 
-    /// All capacities of this step. `ws` must hold `model.evaluate(.., &load)` of the step;
-    /// the bounds are `cws.f_min`, `cws.f_max`; `qdd` all coordinates' accelerations of the
-    /// step (as given to `evaluate`). Allocates nothing.
-    // The step's data come as separate borrows so the FMU can keep them in its own buffers.
+    /// The force bounds of a static optimisation's muscles (its `fmin`, `fmax`) into
+    /// `cws.f_min`, `cws.f_max`, so strength and fatigue act on both alike. `passive`: the
+    /// muscles' strengths when those bounds leave the passive fiber force out (the rigid
+    /// tendon, as OpenSim's), which the capacity keeps.
+    pub fn bounds_from(
+        &self,
+        ws: &Workspace,
+        f_min: &[f64],
+        f_max: &[f64],
+        passive: Option<&[f64]>,
+        cws: &mut CapacityWorkspace,
+    ) {
+        for i in 0..self.n_muscles {
+            let p = match passive {
+                Some(strength) => strength[i] * self.muscles[i].rigid_passive_force(ws.length[i]),
+                None => 0.0,
+            };
+            cws.f_min[i] = f_min[i] + p;
+            cws.f_max[i] = f_max[i] + p;
+        }
+    }
+
+    /// All capacities of this step with no support but the load and no pad
+    /// ([`Capacity::compute_with`]).
     #[allow(clippy::too_many_arguments)]
     pub fn compute(
         &self,
@@ -484,638 +530,65 @@ impl Capacity {
         qdd: &[f64],
         cws: &mut CapacityWorkspace,
     ) -> CapacityStatus {
+        let supports = Supports::default();
+        self.compute_with(model, ws, load, &supports, inputs, settings, qdd, cws)
+    }
+
+    /// All capacities of this step. `ws` must hold `model.evaluate(.., &load)` of the step;
+    /// the bounds are `cws.f_min`, `cws.f_max`; `supports` what else holds the leg; `qdd`
+    /// all coordinates' accelerations of the step (as given to `evaluate`). The LP families
+    /// one after the other, on the dynamics of the step. Allocates nothing.
+    // The step's data come as separate borrows so the FMU can keep them in its own buffers.
+    #[allow(clippy::too_many_arguments)]
+    pub fn compute_with(
+        &self,
+        model: &Model,
+        ws: &Workspace,
+        load: &ExternalLoad,
+        supports: &Supports,
+        inputs: &CapacityInputs,
+        settings: &CapacitySettings,
+        qdd: &[f64],
+        cws: &mut CapacityWorkspace,
+    ) -> CapacityStatus {
         let (nl, nm) = (self.n_leg, self.n_muscles);
         assert!(
             ws.tau.len() == nl && ws.length.len() == nm && qdd.len() == nl + PELVIS_DOF,
             "workspace does not match the capacity model"
         );
-        let mut st = CapacityStatus {
-            feasible: true,
-            ..Default::default()
-        };
-        let r = &ws.moment_arm;
         let qdd_leg = &qdd[PELVIS_DOF..];
-        let locked = |k: usize| self.locked & 1 << k != 0;
-        // The rows of every LP: the coordinates free to move.
-        let mut free = [0usize; MAX_LEG];
-        let mut nf = 0;
-        for k in (0..nl).filter(|&k| !locked(k)) {
-            free[nf] = k;
-            nf += 1;
-        }
-        let free = &free[..nf];
-        // What the muscles must produce: inverse dynamics less the supports' share (nothing
-        // at a locked coordinate: its lock's).
-        let mut tau = [0.0; MAX_LEG];
-        for &k in free {
-            tau[k] = ws.tau[k] - cws.support[k];
-        }
-        // Slots not solved this step (mode 0's closed forms) read `Unsolved`.
-        cws.lp_info
-            .iter_mut()
-            .for_each(|i| *i = SolveInfo::default());
-        cws.out.failed = [false; CAPACITY_LP_FAMILIES.len()];
-
-        // Mode 0: each muscle at the bound its moment arm points to (closed form).
-        for c in 0..nl {
-            let (mut hi, mut lo) = (0.0, 0.0);
-            for i in 0..nm {
-                let (a, b) = (r[i * nl + c] * cws.f_max[i], r[i * nl + c] * cws.f_min[i]);
-                hi += a.max(b);
-                lo += a.min(b);
-            }
-            (cws.out.tau_max[c], cws.out.tau_min[c]) =
-                if locked(c) { (0.0, 0.0) } else { (hi, lo) };
-        }
-        cws.recorded_ok = false;
-        if let Some(Slot::TauMax(c) | Slot::TauMin(c)) = cws
-            .record
-            .filter(|_| settings.mode == CapacityMode::OthersFree)
-        {
-            let sign = if matches!(cws.record, Some(Slot::TauMax(_))) {
-                1.0
-            } else {
-                -1.0
-            };
-            if c < nl {
-                for i in 0..nm {
-                    let up = sign * r[i * nl + c] * (cws.f_max[i] - cws.f_min[i]) > 0.0;
-                    cws.recorded[i] = if up { cws.f_max[i] } else { cws.f_min[i] };
-                }
-                cws.recorded_ok = true;
-            }
-        }
-        // Implied ranges of mode 0, kept for the LP variable boxes below.
-        let mut tmax0 = [0.0; MAX_LEG];
-        let mut tmin0 = [0.0; MAX_LEG];
-        tmax0[..nl].copy_from_slice(&cws.out.tau_max);
-        tmin0[..nl].copy_from_slice(&cws.out.tau_min);
-
-        // Dynamics: M, h = tau_id − M qdd, tau_own (load removed), G = M⁻¹ R.
-        mass_matrix(model, ws, &mut cws.mass);
-        // A locked coordinate does not move: the free coordinates' dynamics are the block of
-        // M on them (qdd = 0 there and the lock takes the rest), an identity block keeps M's
-        // shape.
-        for l in (0..nl).filter(|&l| locked(l)) {
-            for j in 0..nl {
-                cws.mass[l * nl + j] = 0.0;
-                cws.mass[j * nl + l] = 0.0;
-            }
-            cws.mass[l * nl + l] = 1.0;
-        }
-        for k in 0..nl {
-            let mq: f64 = (0..nl).map(|j| cws.mass[k * nl + j] * qdd_leg[j]).sum();
-            cws.bias[k] = tau[k] - mq;
-        }
-        let foot_st = &ws.bodies[self.foot];
-        let mut jv = [Vector3::zeros(); MAX_LEG];
-        let mut jw = [Vector3::zeros(); MAX_LEG];
-        cws.tau_own.copy_from_slice(&tau[..nl]);
-        // The point whose Jacobian `jv`, `jw` hold: the foot LPs below reuse it when the load
-        // is applied at the foot point itself (a pad).
-        let mut jacobian_at = None;
-        if *load != ExternalLoad::default() {
-            let p = Vector3::from(load.point);
-            point_jacobian(model, ws, self.foot, &p, &mut jv, &mut jw);
-            self.drop_locked_columns(&mut jv, &mut jw);
-            jacobian_at = Some(p);
-            let (f, t) = (Vector3::from(load.force), Vector3::from(load.torque));
-            for k in 0..nl {
-                cws.tau_own[k] += jv[k].dot(&f) + jw[k].dot(&t);
-            }
-        }
-        cws.chol = cws.mass;
-        let mass_ok = cholesky(&mut cws.chol, nl);
-        st.mass_matrix_failed = !mass_ok;
-        if mass_ok {
-            // G = M⁻¹ R through M⁻¹ itself: n_leg solves and a product, where a solve per
-            // muscle (43 against 7) spent most of its time dividing.
-            let mut minv = [0.0; MAX_LEG * MAX_LEG];
-            for c in 0..nl {
-                let mut e = [0.0; MAX_LEG];
-                e[c] = 1.0;
-                cholesky_solve(&cws.chol, nl, &mut e[..nl]);
-                for k in 0..nl {
-                    minv[k * nl + c] = e[k];
-                }
-            }
-            for i in 0..nm {
-                let ri = &r[i * nl..(i + 1) * nl];
-                let g = &mut cws.g[i * nl..(i + 1) * nl];
-                for k in 0..nl {
-                    let row = &minv[k * nl..(k + 1) * nl];
-                    g[k] = if locked(k) {
-                        0.0
-                    } else {
-                        row.iter().zip(ri).map(|(a, b)| a * b).sum()
-                    };
-                }
-            }
-        }
-        // Mode 0 accelerations: qdd = G f − M⁻¹ h, each muscle at its best bound.
-        let mut minv_h = [0.0; MAX_LEG];
-        minv_h[..nl].copy_from_slice(&cws.bias);
-        let mut qmax0 = [0.0; MAX_LEG];
-        let mut qmin0 = [0.0; MAX_LEG];
-        if mass_ok {
-            cholesky_solve(&cws.chol, nl, &mut minv_h[..nl]);
-            for c in 0..nl {
-                let (mut hi, mut lo) = (-minv_h[c], -minv_h[c]);
-                for i in 0..nm {
-                    let g = cws.g[i * nl + c];
-                    let (a, b) = (g * cws.f_max[i], g * cws.f_min[i]);
-                    hi += a.max(b);
-                    lo += a.min(b);
-                }
-                qmax0[c] = hi;
-                qmin0[c] = lo;
-            }
-        }
-        cws.out.qdd_max[..nl].copy_from_slice(&qmax0[..nl]);
-        cws.out.qdd_min[..nl].copy_from_slice(&qmin0[..nl]);
-        if !mass_ok {
-            st.feasible = false;
-        }
-
-        let sset = settings.simplex;
-        // One simplex solve of slot's LP in `cws` (`same`: leading columns unchanged since
-        // the previous LP, the polygon's), without the step's accounting.
-        let solve = |cws: &mut CapacityWorkspace, slot: Slot, m: usize, n: usize, same: usize| {
-            let lp = Lp {
-                m,
-                n,
-                a: &cws.a[..m * n],
-                b: &cws.b[..m],
-                c: &cws.c[..n],
-                lower: &cws.lower[..n],
-                upper: &cws.upper[..n],
-            };
-            cws.simplex
-                .solve_same_prefix(&lp, &mut cws.bases[slot.index(nl)], &sset, same)
-        };
-        // The step's accounting of a slot's solve (its outcome, the recorded forces).
-        let account = |cws: &mut CapacityWorkspace,
-                       st: &mut CapacityStatus,
-                       slot: Slot,
-                       info: SolveInfo|
-         -> Option<f64> {
-            let k = slot.index(nl);
-            cws.lp_info[k] = info;
-            st.iterations += info.iterations;
-            st.warm_started += info.warm_started as u32;
-            match info.status {
-                Status::Solved => {
-                    if cws.record == Some(slot) {
-                        cws.recorded.copy_from_slice(&cws.simplex.x[..nm]);
-                        cws.recorded_ok = true;
-                    }
-                    st.lp_solved += 1;
-                    Some(info.objective)
-                }
-                Status::Infeasible => {
-                    st.lp_infeasible += 1;
-                    st.feasible = false;
-                    cws.out.failed[slot.family()] = true;
-                    None
-                }
-                _ => {
-                    st.lp_failed += 1;
-                    st.feasible = false;
-                    cws.out.failed[slot.family()] = true;
-                    None
-                }
-            }
-        };
-        let run_same = |cws: &mut CapacityWorkspace,
-                        st: &mut CapacityStatus,
-                        slot: Slot,
-                        m: usize,
-                        n: usize,
-                        same: usize|
-         -> Option<f64> {
-            let info = solve(cws, slot, m, n, same);
-            account(cws, st, slot, info)
-        };
-        let run = |cws: &mut CapacityWorkspace,
-                   st: &mut CapacityStatus,
-                   slot: Slot,
-                   m: usize,
-                   n: usize| run_same(cws, st, slot, m, n, 0);
-        let skip = |cws: &mut CapacityWorkspace, st: &mut CapacityStatus, slot: Slot| {
-            cws.lp_info[slot.index(nl)] = SolveInfo {
-                status: Status::Infeasible,
+        let mut task = Task::new(self, ws, supports);
+        let mut lps = Lps {
+            nl,
+            nm,
+            r: &ws.moment_arm,
+            sset: settings.simplex,
+            cws,
+            st: CapacityStatus {
+                feasible: true,
                 ..Default::default()
-            };
-            st.lp_infeasible += 1;
-            st.feasible = false;
-            cws.out.failed[slot.family()] = true;
+            },
         };
-        // Muscle columns into rows `rows` of A (row-major selection, column-major storage)
-        // and the muscle boxes; `extra` more columns follow, filled by the caller.
-        let fill_muscles = |cws: &mut CapacityWorkspace, rows: &[usize], extra: usize| {
-            let m = rows.len();
-            for i in 0..nm {
-                for (kk, &k) in rows.iter().enumerate() {
-                    cws.a[i * m + kk] = r[i * nl + k];
-                }
-                cws.lower[i] = cws.f_min[i];
-                cws.upper[i] = cws.f_max[i];
-                cws.c[i] = 0.0;
-            }
-            for j in nm..nm + extra {
-                cws.c[j] = 0.0;
-            }
-        };
+        lps.clear();
+        joint::closed_form_torques(self, &mut lps, &mut task, settings);
+        let mut jac = acceleration::dynamics(self, model, ws, load, qdd_leg, &mut lps, &mut task);
         if settings.mode == CapacityMode::KeepTask {
-            // Torque of c with the others at tau_id: rows k ≠ c.
-            for &c in free {
-                let mut rows = [0usize; MAX_LEG];
-                let mut m = 0;
-                for &k in free.iter().filter(|&&k| k != c) {
-                    rows[m] = k;
-                    cws.b[m] = tau[k];
-                    m += 1;
-                }
-                for (sign, slot) in [(1.0, Slot::TauMax(c)), (-1.0, Slot::TauMin(c))] {
-                    fill_muscles(cws, &rows[..m], 0);
-                    for i in 0..nm {
-                        cws.c[i] = sign * r[i * nl + c];
-                    }
-                    let v = run(cws, &mut st, slot, m, nm).map_or(0.0, |v| sign * v);
-                    if sign > 0.0 {
-                        cws.out.tau_max[c] = v;
-                    } else {
-                        cws.out.tau_min[c] = v;
-                    }
-                }
-            }
-            // Acceleration of c with the others at this step's: R f − M_c a = h + Σ M_j qdd_j.
-            for &c in free {
-                for (sign, slot) in [(1.0, Slot::QddMax(c)), (-1.0, Slot::QddMin(c))] {
-                    if !mass_ok {
-                        skip(cws, &mut st, slot);
-                        continue;
-                    }
-                    fill_muscles(cws, free, 1);
-                    for (kk, &k) in free.iter().enumerate() {
-                        cws.a[nm * nf + kk] = -cws.mass[k * nl + c];
-                        let other: f64 = (0..nl)
-                            .filter(|&j| j != c)
-                            .map(|j| cws.mass[k * nl + j] * qdd_leg[j])
-                            .sum();
-                        cws.b[kk] = cws.bias[k] + other;
-                    }
-                    let (lo, hi) = widen(qmin0[c], qmax0[c]);
-                    cws.lower[nm] = lo;
-                    cws.upper[nm] = hi;
-                    cws.c[nm] = sign;
-                    let v = run(cws, &mut st, slot, nf, nm + 1).map_or(0.0, |v| sign * v);
-                    if sign > 0.0 {
-                        cws.out.qdd_max[c] = v;
-                    } else {
-                        cws.out.qdd_min[c] = v;
-                    }
-                }
-            }
+            joint::keep_task_torques(&mut lps, &task);
+            acceleration::keep_task_accelerations(&mut lps, &task, qdd_leg);
         }
-
-        // Scalar `s` times direction `g` must equal the muscles' generalized forces; its box
-        // is where every s g_k lies within the mode-0 range of k.
-        let scalar_box = |g: &[f64], lo0: &[f64], hi0: &[f64]| -> Option<(f64, f64)> {
-            let gmax = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            if gmax.is_nan() || gmax <= 0.0 {
-                return None;
-            }
-            let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
-            for k in 0..g.len() {
-                if g[k].abs() > 1e-9 * gmax {
-                    let (a, b) = (lo0[k] / g[k], hi0[k] / g[k]);
-                    lo = lo.max(a.min(b));
-                    hi = hi.min(a.max(b));
-                }
-            }
-            (lo <= hi).then(|| widen(lo, hi))
-        };
-
-        // LP with one scalar column: R_rows f − s g_rows = b_rows, maximise s within `bx`.
-        // Not `requested` (a zero axis, ratio or direction): 0, left `Unsolved`, and the step
-        // stays feasible; requested with no box: infeasible.
-        #[allow(clippy::too_many_arguments)]
-        let scalar_lp = |cws: &mut CapacityWorkspace,
-                         st: &mut CapacityStatus,
-                         slot: Slot,
-                         requested: bool,
-                         rows: &[usize],
-                         g: &[f64; MAX_LEG],
-                         b: &[f64; MAX_LEG],
-                         bx: Option<(f64, f64)>|
-         -> f64 {
-            if !requested {
-                return 0.0;
-            }
-            let Some((lo, hi)) = bx else {
-                skip(cws, st, slot);
-                return 0.0;
-            };
-            let m = rows.len();
-            fill_muscles(cws, rows, 1);
-            for (kk, &k) in rows.iter().enumerate() {
-                cws.a[nm * m + kk] = -g[k];
-                cws.b[kk] = b[k];
-            }
-            cws.lower[nm] = lo;
-            cws.upper[nm] = hi;
-            cws.c[nm] = 1.0;
-            run(cws, st, slot, m, nm + 1).unwrap_or(0.0)
-        };
-
-        // Moment s e about the hip centre: the hip coordinates' generalized forces are
-        // w_k · e s (w_k the joint's partial angular velocities; no translation there).
-        {
-            let mut g = [0.0; MAX_LEG];
-            let mut b = [0.0; MAX_LEG];
-            let mut hip_rows = [0usize; MAX_LEG];
-            let mut nh = 0;
-            let e = Vector3::from(inputs.hip_axis);
-            let en = e.norm();
-            if en > 0.0 && en.is_finite() {
-                let eg = ws.bodies[0].rot * (e / en);
-                let hip = &ws.joints[self.femur];
-                for k in 0..hip.n {
-                    if hip.coord[k] >= PELVIS_DOF && !locked(hip.coord[k] - PELVIS_DOF) {
-                        let c = hip.coord[k] - PELVIS_DOF;
-                        g[c] = hip.w[k].dot(&eg);
-                        hip_rows[nh] = c;
-                        nh += 1;
-                    }
-                }
-            }
-            let keep = settings.mode == CapacityMode::KeepTask;
-            for k in 0..nl {
-                if keep && !hip_rows[..nh].contains(&k) {
-                    b[k] = tau[k];
-                }
-            }
-            let rows: &[usize] = if keep { free } else { &hip_rows[..nh] };
-            let bx = if nh > 0 {
-                scalar_box(&g[..nl], &tmin0[..nl], &tmax0[..nl])
-            } else {
-                None
-            };
-            let requested = nh > 0;
-            cws.out.hip_axis_max_torque =
-                scalar_lp(cws, &mut st, Slot::HipAxis, requested, rows, &g, &b, bx);
-        }
-
-        // Generalized forces N n over the free coordinates (eq. 24-27; a locked one's share
-        // is its lock's).
-        {
-            let mut g = [0.0; MAX_LEG];
-            let ok = inputs.torque_ratio.len() == nl;
-            let nn = free_norm(&inputs.torque_ratio, free);
-            let ok = ok && nn > 0.0 && nn.is_finite();
-            if ok {
-                for &k in free {
-                    g[k] = inputs.torque_ratio[k] / nn;
-                }
-            }
-            let bx = if ok {
-                scalar_box(&g[..nl], &tmin0[..nl], &tmax0[..nl])
-            } else {
-                None
-            };
-            cws.out.torque_ratio_max = scalar_lp(
-                cws,
-                &mut st,
-                Slot::TorqueRatio,
-                ok,
-                free,
-                &g,
-                &[0.0; MAX_LEG],
-                bx,
-            );
-        }
-
-        // Accelerations Θ n (eq. 30-31): R f − Θ M n = h.
-        {
-            let mut n = [0.0; MAX_LEG];
-            let mut g = [0.0; MAX_LEG];
-            let mut b = [0.0; MAX_LEG];
-            let sized = inputs.acceleration_ratio.len() == nl;
-            let nn = if sized {
-                free_norm(&inputs.acceleration_ratio, free)
-            } else {
-                0.0
-            };
-            let ok = mass_ok && sized && nn > 0.0 && nn.is_finite();
-            if ok {
-                for &k in free {
-                    n[k] = inputs.acceleration_ratio[k] / nn;
-                }
-                for k in 0..nl {
-                    g[k] = (0..nl).map(|j| cws.mass[k * nl + j] * n[j]).sum();
-                    b[k] = cws.bias[k];
-                }
-            }
-            let bx = if ok {
-                scalar_box(&n[..nl], &qmin0[..nl], &qmax0[..nl])
-            } else {
-                None
-            };
-            let requested = sized && nn > 0.0 && nn.is_finite();
-            cws.out.qdd_ratio_max =
-                scalar_lp(cws, &mut st, Slot::QddRatio, requested, free, &g, &b, bx);
-        }
-
-        // Foot: point p on the foot, direction d in ground.
-        let d = Vector3::from(inputs.foot_direction);
-        let dn = d.norm();
-        let d_ok = dn > 0.0 && dn.is_finite();
-        let d = if d_ok { d / dn } else { Vector3::zeros() };
-        let rp = foot_st.rot * Vector3::from(settings.foot_point);
-        let p = foot_st.pos + rp;
-        if jacobian_at != Some(p) {
-            point_jacobian(model, ws, self.foot, &p, &mut jv, &mut jw);
-            self.drop_locked_columns(&mut jv, &mut jw);
-        }
-        cws.out.foot_singular = false;
-        // Force F d on the surroundings: R f = tau_own + Jᵀ (F d) (eq. 37-40).
-        {
-            let mut g = [0.0; MAX_LEG];
-            let mut b = [0.0; MAX_LEG];
-            for k in 0..nl {
-                g[k] = jv[k].dot(&d);
-                b[k] = cws.tau_own[k];
-            }
-            let cap = settings.foot_force_cap.abs();
-            let bx = (d_ok && cap.is_finite()).then_some((-cap, cap));
-            let v = scalar_lp(cws, &mut st, Slot::FootForce, d_ok, free, &g, &b, bx);
-            if d_ok && v.abs() >= cap * (1.0 - 1e-9) {
-                cws.out.foot_singular = true;
-            }
-            cws.out.foot_max_force = v;
-        }
-        // Acceleration β d of the point, foot unloaded (eq. 32-36):
-        // a_p + J M⁻¹ (R f − tau_own) = β d, three rows in ground.
-        {
-            let slot = Slot::FootAcceleration;
-            let cap = settings.foot_acceleration_cap.abs();
-            if !d_ok {
-                cws.out.foot_max_acceleration = 0.0;
-            } else if !(mass_ok && cap.is_finite()) {
-                skip(cws, &mut st, slot);
-                cws.out.foot_max_acceleration = 0.0;
-            } else {
-                let ap = foot_st.acc
-                    + foot_st.alpha.cross(&rp)
-                    + foot_st.omega.cross(&foot_st.omega.cross(&rp));
-                let mut y = [0.0; MAX_LEG];
-                y[..nl].copy_from_slice(&cws.tau_own);
-                cholesky_solve(&cws.chol, nl, &mut y[..nl]);
-                let mut jy = Vector3::zeros();
-                for k in 0..nl {
-                    jy += jv[k] * y[k];
-                }
-                // β = d · acc, so its range over the box bounds β (then capped).
-                let (mut lo, mut hi) = (d.dot(&(ap - jy)), d.dot(&(ap - jy)));
-                for i in 0..nm {
-                    let mut h = Vector3::zeros();
-                    for k in 0..nl {
-                        h += jv[k] * cws.g[i * nl + k];
-                    }
-                    cws.a[i * 3..i * 3 + 3].copy_from_slice(h.as_slice());
-                    cws.lower[i] = cws.f_min[i];
-                    cws.upper[i] = cws.f_max[i];
-                    cws.c[i] = 0.0;
-                    let (u, l) = (d.dot(&h) * cws.f_max[i], d.dot(&h) * cws.f_min[i]);
-                    hi += u.max(l);
-                    lo += u.min(l);
-                }
-                cws.a[nm * 3..nm * 3 + 3].copy_from_slice((-d).as_slice());
-                let rhs = jy - ap;
-                cws.b[..3].copy_from_slice(rhs.as_slice());
-                let (lo, hi) = widen(lo, hi);
-                cws.lower[nm] = lo.max(-cap);
-                cws.upper[nm] = hi.min(cap).max(lo.max(-cap));
-                cws.c[nm] = 1.0;
-                let v = run(cws, &mut st, slot, 3, nm + 1).unwrap_or(0.0);
-                if v.abs() >= cap * (1.0 - 1e-9) {
-                    cws.out.foot_singular = true;
-                }
-                cws.out.foot_max_acceleration = v;
-            }
-        }
-        // Largest normal force on the pad: the foot force F = N n + T in the exact Coulomb
-        // cone |T| ≤ μ N, the conic hull of the generators g(θ) = n + μ (cos θ s + sin θ l):
-        // F = Σ β_k g(θ_k), N = Σ β_k; R f = tau_own + Jᵀ F. Column generation
-        // (`solver::generators`): the LP over the slots' generators, then the generator of
-        // largest reduced cost `1 + w·n + μ |(w·s, w·l)|` (w = Σ y_k J_k) in a free slot,
-        // until none prices above PAD_CG_TOL: N is then within that fraction of the cone's
-        // maximum. A step starts from the last step's generators and basis (the regular
-        // octagon when cold), both saved with the FMU state: from one step to the next the
-        // binding generators move little, and the rounds are few.
-        cws.out.pad_max_force = 0.0;
-        if let Some((normal, mu)) = cws.pad {
-            let n = Vector3::from(normal);
-            let cap = settings.foot_force_cap.abs();
-            if n.norm() > 0.0 && cap.is_finite() {
-                let z = ws.bodies[0].rot.column(2).into_owned();
-                let (sag, lat) = pad_tangents(&n, &z);
-                let mu = mu.max(0.0);
-                // The generator's column: −Jᵀ g(θ) on the free rows, through J's rows along
-                // n, s and l.
-                let (mut jn, mut js, mut jl) = ([0.0; MAX_LEG], [0.0; MAX_LEG], [0.0; MAX_LEG]);
-                for (kk, &k) in free.iter().enumerate() {
-                    (jn[kk], js[kk], jl[kk]) = (jv[k].dot(&n), jv[k].dot(&sag), jv[k].dot(&lat));
-                }
-                let generator = |cws: &mut CapacityWorkspace, j: usize, theta: f64| {
-                    let (c, s) = (mu * theta.cos(), mu * theta.sin());
-                    for kk in 0..nf {
-                        cws.a[(nm + j) * nf + kk] = -(jn[kk] + c * js[kk] + s * jl[kk]);
-                    }
-                    cws.pad_angles[j] = theta;
-                };
-                fill_muscles(cws, free, SLOTS);
-                for (j, theta) in cws.pad_angles.into_iter().enumerate() {
-                    generator(cws, j, theta);
-                    cws.lower[nm + j] = 0.0;
-                    cws.upper[nm + j] = cap;
-                    cws.c[nm + j] = 1.0;
-                }
-                for (kk, &k) in free.iter().enumerate() {
-                    cws.b[kk] = cws.tau_own[k];
-                }
-                let slot = Slot::PadForce;
-                let mut info = solve(cws, slot, nf, nm + SLOTS, 0);
-                let mut iterations = info.iterations;
-                for _ in 0..generators::MAX_ROUNDS {
-                    if info.status != Status::Solved {
-                        break;
-                    }
-                    let y = cws.simplex.duals(nf);
-                    let w = |r: &[f64; MAX_LEG]| -> f64 {
-                        r[..nf].iter().zip(y).map(|(a, b)| a * b).sum()
-                    };
-                    let (theta, v) = generators::price(w(&js), w(&jl));
-                    if 1.0 + w(&jn) + mu * v <= PAD_CG_TOL {
-                        break;
-                    }
-                    let Some(j) =
-                        generators::free_slot(&cws.bases[slot.index(nl)], &cws.simplex.x, nm)
-                    else {
-                        break;
-                    };
-                    generator(cws, j, theta);
-                    info = solve(cws, slot, nf, nm + SLOTS, nm);
-                    iterations += info.iterations;
-                }
-                info.iterations = iterations;
-                let v = account(cws, &mut st, slot, info).unwrap_or(0.0);
-                if v >= cap * (1.0 - 1e-9) {
-                    cws.out.foot_singular = true;
-                }
-                cws.out.pad_max_force = v;
-            }
-        }
-        // The sagittal force polygon: the foot-force LP along every polygon direction.
-        cws.out.polygon.iter_mut().for_each(|v| *v = 0.0);
-        if settings.polygon {
-            let cap = settings.foot_force_cap.abs();
-            let bx = cap.is_finite().then_some((-cap, cap));
-            let rot = ws.bodies[0].rot;
-            // One LP family: the muscle columns, their boxes and the rows' right-hand side
-            // are filled once; each direction rewrites its scalar column only, and the
-            // kernel keeps the muscle columns it copied for the first.
-            fill_muscles(cws, free, 1);
-            for (kk, &k) in free.iter().enumerate() {
-                cws.b[kk] = cws.tau_own[k];
-            }
-            for k in 0..POLYGON_DIRECTIONS {
-                let Some((lo, hi)) = bx else {
-                    skip(cws, &mut st, Slot::Polygon(k));
-                    continue;
-                };
-                let d = polygon_direction(&rot, k);
-                for (kk, &c) in free.iter().enumerate() {
-                    cws.a[nm * nf + kk] = -jv[c].dot(&d);
-                }
-                cws.lower[nm] = lo;
-                cws.upper[nm] = hi;
-                cws.c[nm] = 1.0;
-                let same = if k == 0 { 0 } else { nm };
-                let v = run_same(cws, &mut st, Slot::Polygon(k), nf, nm + 1, same);
-                cws.out.polygon[k] = v.unwrap_or(0.0);
-            }
-        }
-        st.foot_singular = cws.out.foot_singular;
-        cws.out.capacity_feasible = st.feasible;
-        st
+        joint::hip_axis(self, &mut lps, &task, ws, inputs, settings);
+        joint::torque_ratio(&mut lps, &task, inputs);
+        acceleration::qdd_ratio(&mut lps, &task, inputs);
+        let f = foot::foot(self, model, ws, inputs, &settings.foot_point, &mut jac);
+        lps.cws.out.foot_singular = false;
+        foot::foot_force(&mut lps, &task, &f, &jac, settings);
+        foot::foot_acceleration(self, &mut lps, &task, ws, &f, &jac, settings);
+        foot::pad_force(&mut lps, &task, ws, &jac, supports.pad, settings);
+        foot::polygon(&mut lps, &task, ws, &jac, settings);
+        lps.st.foot_singular = lps.cws.out.foot_singular;
+        lps.cws.out.capacity_feasible = lps.st.feasible;
+        lps.st
     }
-}
-
-/// The norm of `v` over the coordinates `free`.
-fn free_norm(v: &[f64], free: &[usize]) -> f64 {
-    free.iter().map(|&k| v[k] * v[k]).sum::<f64>().sqrt()
 }
 
 /// Direction k of the sagittal force polygon (ground, unit), `pelvis` the pelvis rotation:

@@ -21,9 +21,12 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use crate::analysis::{Carry, Criterion, SoSettings, StaticOptimization};
+use crate::analysis::{
+    Carry, Criterion, Extras, Pad, Shape, SoSettings, StaticOptimization, Support,
+};
 use crate::capacity::{
-    Capacity, CapacityInputs, CapacitySettings, CapacityStatus, CapacityWorkspace, Slot,
+    Capacity, CapacityInputs, CapacitySettings, CapacityStatus, CapacityWorkspace, PadContact,
+    Slot, Supports,
 };
 use crate::fatigue::{
     DriveBasis, Fatigue, FatigueError, FatigueModel, MuscleGroup, ThreeCompartmentParams,
@@ -393,6 +396,18 @@ pub struct Leg {
     pad_frame: [nalgebra::Vector3<f64>; 4],
     /// The seat's generalized force at full use (`FootLoad::MinTorque`'s third column).
     support_scaled: Vec<f64>,
+    /// The seat of this step for the static optimisation: its generalized force per newton
+    /// and largest force (N; 0: no seat).
+    support_column: Vec<f64>,
+    support_max: f64,
+    /// The pad of this step: per tangential direction the generalized force per unit
+    /// fraction of the normal force, and the radius of the friction disk.
+    pad_columns: [Vec<f64>; 2],
+    pad_bound: f64,
+    /// The static optimisation's extra variables for this run (the seat's and the pad's).
+    so_shape: Shape,
+    /// The seat's share and the pad, for the capacity LPs.
+    supports: Supports,
     /// The coordinates, speeds and accelerations of this step (inputs, solved or estimated).
     q: Vec<f64>,
     qd: Vec<f64>,
@@ -424,6 +439,12 @@ impl Leg {
             load: ExternalLoad::default(),
             pad_frame: [nalgebra::Vector3::zeros(); 4],
             support_scaled: vec![0.0; model.n_leg()],
+            support_column: vec![0.0; model.n_leg()],
+            support_max: 0.0,
+            pad_columns: [vec![0.0; model.n_leg()], vec![0.0; model.n_leg()]],
+            pad_bound: 0.0,
+            so_shape: Shape::default(),
+            supports: Supports::default(),
             q: vec![0.0; nc],
             qd: vec![0.0; nc],
             qdd: vec![0.0; nc],
@@ -448,6 +469,12 @@ impl Leg {
     /// The capacity LPs' workspace of the last evaluation (their bounds and dynamics).
     pub fn capacity_workspace(&self) -> &CapacityWorkspace {
         &self.cws
+    }
+
+    /// The pad's tangential columns of the last evaluation (the generalized force per unit
+    /// fraction of the normal force along the pad's sagittal and lateral tangents).
+    pub fn pad_columns(&self) -> &[Vec<f64>; 2] {
+        &self.pad_columns
     }
 
     /// Inputs at rest: zeros, capacity directions "not asked" (zero).
@@ -581,8 +608,10 @@ impl Leg {
         let usable = self.femur.is_some()
             && seat.max_force > 0.0
             && nalgebra::Vector3::from(seat.normal).norm() > 0.0;
-        self.so.support_max = if usable { seat.max_force } else { 0.0 };
-        self.so.pad_enabled = params.foot_load == FootLoad::Chosen;
+        self.so_shape = Shape::new(
+            if usable { seat.max_force } else { 0.0 },
+            params.foot_load == FootLoad::Chosen,
+        );
         for (i, p) in params.three_compartment.iter().enumerate() {
             let _ = self.fatigue.set_three_compartment_params(i, *p);
         }
@@ -620,7 +649,12 @@ impl Leg {
         self.warm_is_committed = true;
         self.cws.set_bases(&memory.cap_bases);
         self.cws.set_pad_angles(&memory.cap_pad_angles);
-        if !memory.so_warm || self.so.set_warm_start(&memory.so_lambda).is_err() {
+        if !memory.so_warm
+            || self
+                .so
+                .set_warm_start(&memory.so_lambda, self.so_shape)
+                .is_err()
+        {
             self.so.reset();
         }
         self.so.set_minmax_warm(&memory.so_minmax);
@@ -702,14 +736,13 @@ impl Leg {
             // tangential part is the static optimisation's to choose.
             self.pad_geometry(&inputs.pad, params);
         } else {
-            self.cws.pad = None;
+            self.supports.pad = None;
         }
         self.model.muscle_geometry(&mut self.ws, &self.q, &self.qd);
         self.model.inverse_dynamics(&mut self.ws, &self.load);
         // Fatigue of the current state: its capacity scales the active forces of this step.
         self.fatigue.capacity_into(&mut out.fatigue);
         out.ph.copy_from_slice(self.fatigue.ph());
-        self.so.active_scale.copy_from_slice(&out.fatigue);
         for (m, k) in self.strength_eff.iter_mut().enumerate() {
             *k = params.strength[m] * params.group_strength[self.group[m]];
         }
@@ -903,12 +936,25 @@ impl Leg {
         if params.foot_load == FootLoad::MinTorque {
             self.min_torque_pad(out);
         }
-        let status = self.so.solve(
+        // The fatigue's capacity scales the active forces of this step.
+        let extras = Extras {
+            active_scale: Some(&out.fatigue),
+            support: seat.map(|_| Support {
+                column: &self.support_column,
+                max: self.support_max,
+            }),
+            pad: (params.foot_load == FootLoad::Chosen).then_some(Pad {
+                columns: [&self.pad_columns[0], &self.pad_columns[1]],
+                bound: self.pad_bound,
+            }),
+        };
+        let status = self.so.solve_with(
             &self.model,
             &self.ws,
             &params.so,
             memory.carry.previous(time).as_ref(),
             &self.strength_eff,
+            &extras,
         );
         if !status.is_solved() {
             return Err(StepError::Solver {
@@ -918,18 +964,18 @@ impl Leg {
             });
         }
         if params.foot_load == FootLoad::Chosen {
-            self.pad_force(out);
+            self.pad_force(out, self.so.pad_tangential);
         }
         self.model.joint_reactions(&mut self.ws, &self.so.force);
         out.seat_force = self.so.support_force;
         out.seat_force_vector = [0.0; 3];
-        self.cws.support = [0.0; crate::model::MAX_LEG];
+        self.supports.support = [0.0; crate::model::MAX_LEG];
         if let Some((body, point, normal)) = seat {
             let f = normal * self.so.support_force;
             self.model
                 .reactions_add_load(&mut self.ws, body, &point, &f);
             out.seat_force_vector = [f[0], f[1], f[2]];
-            for (s, g) in self.cws.support.iter_mut().zip(&self.so.support_column) {
+            for (s, g) in self.supports.support.iter_mut().zip(&self.support_column) {
                 *s = g * self.so.support_force;
             }
         }
@@ -955,7 +1001,8 @@ impl Leg {
     }
 
     /// The pad's frame at the foot point and the load of its normal push into `self.load`;
-    /// the tangential columns and bounds into the static optimisation.
+    /// its tangential columns and bound for the static optimisation, its normal and friction
+    /// for the capacity LPs.
     fn pad_geometry(&mut self, pad: &PadInputs, params: &Params) {
         use nalgebra::Vector3;
         let foot = self.model.foot_body();
@@ -978,20 +1025,23 @@ impl Leg {
         // The pad pushes the foot back with minus the foot's force: a tangential part u N t
         // of the foot's force asks the muscles for -J^T (u N t) less.
         for (k, t) in [sag, lat].iter().enumerate() {
-            let mut column = std::mem::take(&mut self.so.pad_columns[k]);
+            let mut column = std::mem::take(&mut self.pad_columns[k]);
             for (g, v) in column.iter_mut().zip(&jv) {
                 *g = -normal * v.dot(t);
             }
             self.zero_locked(&mut column);
-            self.so.pad_columns[k] = column;
+            self.pad_columns[k] = column;
         }
         // The exact Coulomb cone at this normal force: |u| <= mu, a disk of the kernel.
-        self.so.pad_bound = if normal > 0.0 {
+        self.pad_bound = if normal > 0.0 {
             pad.friction.max(0.0)
         } else {
             0.0
         };
-        self.cws.pad = Some((n.into(), pad.friction));
+        self.supports.pad = Some(PadContact {
+            normal: n.into(),
+            friction: pad.friction,
+        });
     }
 
     /// Zeroes the entries of the locked leg coordinates in a per-leg-coordinate vector: what
@@ -1009,10 +1059,10 @@ impl Leg {
     /// give, then the foot force as under `Chosen`. The static optimisation sees it fixed (its
     /// pad is off) and chooses the seat again with the muscles.
     fn min_torque_pad(&mut self, out: &mut Outputs) {
-        let b = self.so.pad_bound;
-        let s_max = if self.so.support_max > 0.0 { 1.0 } else { 0.0 };
-        for (v, g) in self.support_scaled.iter_mut().zip(&self.so.support_column) {
-            *v = g * self.so.support_max;
+        let b = self.pad_bound;
+        let s_max = if self.support_max > 0.0 { 1.0 } else { 0.0 };
+        for (v, g) in self.support_scaled.iter_mut().zip(&self.support_column) {
+            *v = g * self.support_max;
         }
         // The torques the muscles must give: none at a locked coordinate (its lock's).
         let mut tau = [0.0; crate::model::MAX_LEG];
@@ -1021,8 +1071,8 @@ impl Leg {
         self.zero_locked(tau);
         let [u_sag, u_lat, _] = crate::solver::box_lsq::disk_least_squares(
             [
-                &self.so.pad_columns[0],
-                &self.so.pad_columns[1],
+                &self.pad_columns[0],
+                &self.pad_columns[1],
                 &self.support_scaled,
             ],
             tau,
@@ -1030,14 +1080,14 @@ impl Leg {
             0.0,
             s_max,
         );
-        self.so.pad_tangential = [u_sag, u_lat];
-        self.pad_force(out);
+        self.pad_force(out, [u_sag, u_lat]);
     }
 
-    /// After the static optimisation under `FootLoad::Chosen`: the foot force it chose, the
-    /// load on the foot and the inverse dynamics with it (so the reactions, the capacity LPs
-    /// and `tau` see it), and its direction.
-    fn pad_force(&mut self, out: &mut Outputs) {
+    /// After the static optimisation under `FootLoad::Chosen` (or `MinTorque`'s least
+    /// squares): the foot force of the tangential fractions `[u_sag, u_lat]`, the load on the
+    /// foot and the inverse dynamics with it (so the reactions, the capacity LPs and `tau`
+    /// see it), and its direction.
+    fn pad_force(&mut self, out: &mut Outputs, [u_sag, u_lat]: [f64; 2]) {
         let [p, n, sag, lat] = self.pad_frame;
         let normal = -self
             .load
@@ -1046,7 +1096,6 @@ impl Leg {
             .zip(n.iter())
             .map(|(f, n)| f * n)
             .sum::<f64>();
-        let [u_sag, u_lat] = self.so.pad_tangential;
         let f = normal * (n + u_sag * sag + u_lat * lat);
         self.load = ExternalLoad {
             force: (-f).into(),
@@ -1060,8 +1109,9 @@ impl Leg {
         (out.foot_force_angle, out.foot_force_lateral) = pad_direction(&f, &n, &z);
     }
 
-    /// The seat's generalized force per newton into the static optimisation (its column), and
-    /// its body, ground point and unit normal; `None` (and no column) without a seat.
+    /// The seat's generalized force per newton (its column) and largest force for the static
+    /// optimisation, and its body, ground point and unit normal; `None` (and no column)
+    /// without a seat.
     fn seat_geometry(
         &mut self,
         seat: &Seat,
@@ -1069,7 +1119,7 @@ impl Leg {
         let normal = nalgebra::Vector3::from(seat.normal);
         let usable = seat.max_force > 0.0 && normal.norm() > 0.0;
         let Some(femur) = self.femur.filter(|_| usable) else {
-            self.so.support_max = 0.0;
+            self.support_max = 0.0;
             return None;
         };
         let normal = normal.normalize();
@@ -1085,13 +1135,13 @@ impl Leg {
             &mut jv,
             &mut jw,
         );
-        for (g, v) in self.so.support_column.iter_mut().zip(&jv) {
+        for (g, v) in self.support_column.iter_mut().zip(&jv) {
             *g = v.dot(&normal);
         }
-        let mut column = std::mem::take(&mut self.so.support_column);
+        let mut column = std::mem::take(&mut self.support_column);
         self.zero_locked(&mut column);
-        self.so.support_column = column;
-        self.so.support_max = seat.max_force;
+        self.support_column = column;
+        self.support_max = seat.max_force;
         Some((femur, point, normal))
     }
 
@@ -1106,16 +1156,14 @@ impl Leg {
         // The accelerations the model was evaluated with (inputs, solved or estimated).
         let qdd = &self.qdd;
         let rigid = params.so.tendon == crate::analysis::TendonMode::Rigid;
-        for i in 0..self.model.muscles.len() {
-            // The rigid-tendon SO leaves passive force out (as OpenSim's); capacity keeps it.
-            let p = if rigid {
-                self.strength_eff[i] * self.cap.muscles[i].rigid_passive_force(self.ws.length[i])
-            } else {
-                0.0
-            };
-            self.cws.f_min[i] = self.so.fmin[i] + p;
-            self.cws.f_max[i] = self.so.fmax[i] + p;
-        }
+        // The rigid-tendon SO leaves passive force out (as OpenSim's); capacity keeps it.
+        self.cap.bounds_from(
+            &self.ws,
+            &self.so.fmin,
+            &self.so.fmax,
+            rigid.then_some(&self.strength_eff[..]),
+            &mut self.cws,
+        );
         self.cws.record(match params.exertion {
             Exertion::Acceleration => Some(Slot::QddRatio),
             _ => maximal_exertion(inputs, params).map(|(l, e)| {
@@ -1126,10 +1174,11 @@ impl Leg {
                 }
             }),
         });
-        let status = self.cap.compute(
+        let status = self.cap.compute_with(
             &self.model,
             &self.ws,
             &self.load,
+            &self.supports,
             &inputs.capacity,
             &params.capacity,
             qdd,
@@ -1148,7 +1197,7 @@ impl Leg {
         out.pad_max_force = o.pad_max_force;
         out.polygon.copy_from_slice(&o.polygon);
         out.capacity_failed = o.failed;
-        out.pad_demand = match self.cws.pad {
+        out.pad_demand = match self.supports.pad {
             None => 0.0,
             Some(_) => {
                 let demand = inputs.pad.normal_force.max(0.0);

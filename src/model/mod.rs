@@ -13,6 +13,7 @@ pub mod dynamics;
 pub mod foot_contact;
 pub mod functions;
 pub mod kinematics;
+pub mod mass_matrix;
 mod muscle_groups;
 pub mod path;
 pub mod reactions;

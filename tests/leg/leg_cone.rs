@@ -252,7 +252,6 @@ fn minimal_joint_torques_choose_clarabels_force_in_the_cone() {
             Criterion::SumRelForce2,
             &inputs,
         );
-        let so = l.static_optimization();
         let n = pedal_normal();
         let f = Vector3::from(out.foot_force);
         let (sag, lat) = pad_tangents(&n, &Vector3::z());
@@ -263,7 +262,7 @@ fn minimal_joint_torques_choose_clarabels_force_in_the_cone() {
         assert!(u[0].hypot(u[1]) <= mu * (1.0 + 1e-12), "{u:?}");
         // The torques before the foot's tangential force: tau + C u (the columns push
         // back, see Leg::pad_geometry).
-        let cols = &so.pad_columns;
+        let cols = l.pad_columns();
         let nl = cols[0].len();
         let b: Vec<f64> = (0..nl)
             .map(|k| out.tau[k] + cols[0][k] * u[0] + cols[1][k] * u[1])

@@ -1,7 +1,7 @@
 //! The seat under the thigh (issue 12 part 2): it carries the resting thigh instead of the hip
 //! flexors, the forces balance the inverse dynamics, an independent Clarabel solve of the
 //! same problem agrees, and the seat force enters the joint reactions and the capacity LPs.
-use myofmu::analysis::{SoSettings, StaticOptimization};
+use myofmu::analysis::{Extras, SoSettings, StaticOptimization, Support};
 use myofmu::leg::{Inputs, Leg, Outputs, Params, Seat};
 use myofmu::model::kinematics::point_jacobian;
 use myofmu::model::{ExternalLoad, Model, Workspace, MAX_LEG};
@@ -118,13 +118,19 @@ fn an_independent_clarabel_solve_agrees() {
     let mut jv = [Vector3::zeros(); MAX_LEG];
     let mut jw = jv;
     point_jacobian(&m, &ws, femur, &p, &mut jv, &mut jw);
-    for (g, v) in so.support_column.iter_mut().zip(&jv) {
-        *g = v.y;
-    }
-    so.support_max = 1000.0;
+    let column: Vec<f64> = jv[..m.n_leg()].iter().map(|v| v.y).collect();
+    let extras = Extras {
+        support: Some(Support {
+            column: &column,
+            max: 1000.0,
+        }),
+        ..Default::default()
+    };
     let settings = SoSettings::default();
     let ones = vec![1.0; m.muscles.len()];
-    assert!(so.solve(&m, &ws, &settings, None, &ones).is_solved());
+    assert!(so
+        .solve_with(&m, &ws, &settings, None, &ones, &extras)
+        .is_solved());
     let (prob, w) = so.last_problem(&m);
     let r = solve_qp_reference(&prob, w, reference_settings());
     assert!(r.status.is_solved(), "{:?}", r.status);
@@ -142,8 +148,8 @@ fn an_independent_clarabel_solve_agrees() {
         assert!((a - c).abs() < 1e-4, "activation {a} vs {c}");
     }
     // Balance: R F + reserves + G s = tau, for the kernel's solution.
-    for c in 0..m.n_leg() {
-        let mut sum = so.reserve[c] + so.support_column[c] * so.support_force;
+    for (c, g) in column.iter().enumerate() {
+        let mut sum = so.reserve[c] + g * so.support_force;
         for k in 0..m.muscles.len() {
             sum += ws.moment_arm(k, c) * so.force[k];
         }

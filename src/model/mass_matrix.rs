@@ -1,16 +1,13 @@
-//! What the acceleration and foot capacities need beyond inverse dynamics: the leg's mass
-//! matrix, its Cholesky solve, and the Jacobian and acceleration of a point on a body. All
-//! from the kinematics already in the model [`Workspace`] (after `Model::evaluate`), on
-//! fixed-size arrays: nothing allocates.
+//! The leg's mass matrix beside the inverse dynamics ([`super::dynamics`]), and its Cholesky
+//! solve: what the acceleration and foot capacities (`crate::capacity`) need beyond the
+//! inverse dynamics. From the kinematics already in the model [`Workspace`] (after
+//! `Model::evaluate`), on fixed-size arrays: nothing allocates.
 
 // Loops index several parallel arrays at once; ranges read clearer here.
 #![allow(clippy::needless_range_loop)]
-pub use crate::model::kinematics::point_jacobian;
-use crate::model::{Model, Workspace};
+use super::kinematics::point_jacobian;
+use super::{Model, Workspace, MAX_LEG};
 use nalgebra::{Matrix3, Vector3};
-
-/// Most leg coordinates the capacity code takes (the Delp leg has seven).
-pub use crate::model::MAX_LEG;
 
 /// Leg mass matrix, row-major `n_leg × n_leg` in `[f64; MAX_LEG²]`.
 pub type MassMatrix = [f64; MAX_LEG * MAX_LEG];

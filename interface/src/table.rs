@@ -200,7 +200,7 @@ macro_rules! for_each_variable {
             }
         }
         for (k, a) in (AXIS.iter().enumerate()) {
-            real_par TaskFootPoint(k) = st.params.capacity.foot_point[k] => {
+            real_par TaskFootPoint(k) = st.params.foot_point[k] => {
                 name(format!("task.foot_point.{a}")).unit("m").range(-1.0, 1.0).start(default_foot_point(&spec.side)[k])
                     .text(format!("Point of the foot force and acceleration (foot.max_force, foot.max_acceleration), calcn frame, {a} (m); default under the ball of the foot: gait2392's mtp joint centre lowered 2.3 cm"))
             }

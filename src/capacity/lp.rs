@@ -2,7 +2,7 @@
 //! LP in the workspace, the step's accounting of it, the muscle columns, and the LPs with one
 //! scalar column; and what the families read of the step ([`Task`]).
 
-use super::{Capacity, CapacityStatus, CapacityWorkspace, Slot, Supports, CAPACITY_LP_FAMILIES};
+use super::{Capacity, CapacityStatus, CapacityWorkspace, Contacts, Slot, CAPACITY_LP_FAMILIES};
 use crate::model::{Workspace, MAX_LEG};
 use crate::solver::simplex::{Lp, SimplexSettings};
 use crate::solver::{SolveInfo, Status};
@@ -24,7 +24,7 @@ pub(super) struct Task {
 }
 
 impl Task {
-    pub fn new(cap: &Capacity, ws: &Workspace, supports: &Supports) -> Task {
+    pub fn new(cap: &Capacity, ws: &Workspace, contacts: &Contacts) -> Task {
         // The rows of every LP: the coordinates free to move.
         let mut free = [0usize; MAX_LEG];
         let mut nf = 0;
@@ -36,7 +36,7 @@ impl Task {
         // at a locked coordinate: its lock's).
         let mut tau = [0.0; MAX_LEG];
         for &k in &free[..nf] {
-            tau[k] = ws.tau[k] - supports.support[k];
+            tau[k] = ws.tau[k] - contacts.support[k];
         }
         Task {
             free,

@@ -7,7 +7,7 @@
 //! instance, and per step, after `model.evaluate(&mut ws, q, qd, qdd, &load)`:
 //! 1. muscle force bounds into `cws.f_min`, `cws.f_max` (by [`Capacity::muscle_bounds`], by
 //!    [`Capacity::bounds_from`] a static optimisation's, or your own), then
-//! 2. [`Capacity::compute`] (or [`Capacity::compute_with`] the [`Supports`] of the step),
+//! 2. [`Capacity::compute`] (or [`Capacity::compute_with`] the [`Contacts`] of the step),
 //!    which fills `cws.out` and returns a [`CapacityStatus`].
 //!
 //! Each LP family is a function: `joint` (torques, hip axis, torque ratio), `acceleration`
@@ -29,6 +29,7 @@ mod foot;
 mod joint;
 mod lp;
 
+use crate::model::foot_contact::default_foot_point;
 use crate::model::mass_matrix::MassMatrix;
 use crate::model::{ExternalLoad, Model, MuscleModels, Workspace, MAX_LEG, PELVIS_DOF};
 use crate::muscle::FiberVelocity;
@@ -70,8 +71,6 @@ pub enum FiberVelocityScheme {
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CapacitySettings {
     pub mode: CapacityMode,
-    /// Point on the foot (calcn frame, m) for the foot force and acceleration.
-    pub foot_point: [f64; 3],
     /// Cap on the foot force (N): near a singular posture (straight knee) the LP is
     /// unbounded; the cap is reported with `foot_singular`.
     pub foot_force_cap: f64,
@@ -91,18 +90,12 @@ pub const POLYGON_DIRECTIONS: usize = myofmu_facts::POLYGON_DIRECTIONS;
 /// within this fraction of the exact cone's.
 pub const PAD_CG_TOL: f64 = 1e-6;
 
-pub use myofmu_facts::{CAPACITY_LP_FAMILIES, FOOT_POINT_R};
-
-/// [`FOOT_POINT_R`], mirrored for a left leg.
-pub fn default_foot_point(model: &Model) -> [f64; 3] {
-    myofmu_facts::default_foot_point(&model.side)
-}
+pub use myofmu_facts::CAPACITY_LP_FAMILIES;
 
 impl CapacitySettings {
-    pub fn new(model: &Model) -> CapacitySettings {
+    pub fn new(_model: &Model) -> CapacitySettings {
         CapacitySettings {
             mode: CapacityMode::OthersFree,
-            foot_point: default_foot_point(model),
             foot_force_cap: 1e4,
             foot_acceleration_cap: 1e4,
             polygon: false,
@@ -162,7 +155,7 @@ pub struct CapacityOutputs {
     pub foot_max_force: f64,
     /// Largest acceleration (m/s²) of the foot point along `foot_direction`, foot unloaded.
     pub foot_max_acceleration: f64,
-    /// Largest normal force (N) the foot can press on the pad (`Supports::pad`),
+    /// Largest normal force (N) the foot can press on the pad (`Contacts::pad`),
     /// the tangential part free in the Coulomb cone; 0 without a pad.
     pub pad_max_force: f64,
     /// Largest foot force (N) along each polygon direction (`polygon_direction`); zeros
@@ -320,10 +313,13 @@ pub struct CapacityWorkspace {
     upper: Vec<f64>,
 }
 
-/// What holds the leg this step besides its muscles and the load on the foot, given by the
-/// caller to [`Capacity::compute_with`]. None by default.
+/// Where the leg meets its surroundings this step besides the load on the foot, given by
+/// the caller to [`Capacity::compute_with`]: the foot point, the supports' share, the pad.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Supports {
+pub struct Contacts {
+    /// Point on the foot (calcn frame, m) for the foot force and acceleration
+    /// (`crate::model::foot_contact::default_foot_point` by default).
+    pub foot_point: [f64; 3],
     /// Generalized force (N m) of supports other than the foot load (the seat under the
     /// thigh, as the static optimisation chose it): the muscles need only
     /// `tau_id − support` in every LP.
@@ -332,9 +328,11 @@ pub struct Supports {
     pub pad: Option<PadContact>,
 }
 
-impl Default for Supports {
-    fn default() -> Self {
-        Supports {
+impl Contacts {
+    /// At `foot_point`, with no support and no pad.
+    pub fn at(foot_point: [f64; 3]) -> Contacts {
+        Contacts {
+            foot_point,
             support: [0.0; MAX_LEG],
             pad: None,
         }
@@ -517,8 +515,8 @@ impl Capacity {
         }
     }
 
-    /// All capacities of this step with no support but the load and no pad
-    /// ([`Capacity::compute_with`]).
+    /// All capacities of this step at the model's default foot point, with no support but the
+    /// load and no pad ([`Capacity::compute_with`]).
     #[allow(clippy::too_many_arguments)]
     pub fn compute(
         &self,
@@ -530,12 +528,13 @@ impl Capacity {
         qdd: &[f64],
         cws: &mut CapacityWorkspace,
     ) -> CapacityStatus {
-        let supports = Supports::default();
-        self.compute_with(model, ws, load, &supports, inputs, settings, qdd, cws)
+        let contacts = Contacts::at(default_foot_point(model));
+        self.compute_with(model, ws, load, &contacts, inputs, settings, qdd, cws)
     }
 
     /// All capacities of this step. `ws` must hold `model.evaluate(.., &load)` of the step;
-    /// the bounds are `cws.f_min`, `cws.f_max`; `supports` what else holds the leg; `qdd`
+    /// the bounds are `cws.f_min`, `cws.f_max`; `contacts` where else the leg meets its
+    /// surroundings; `qdd`
     /// all coordinates' accelerations of the step (as given to `evaluate`). The LP families
     /// one after the other, on the dynamics of the step. Allocates nothing.
     // The step's data come as separate borrows so the FMU can keep them in its own buffers.
@@ -545,7 +544,7 @@ impl Capacity {
         model: &Model,
         ws: &Workspace,
         load: &ExternalLoad,
-        supports: &Supports,
+        contacts: &Contacts,
         inputs: &CapacityInputs,
         settings: &CapacitySettings,
         qdd: &[f64],
@@ -557,7 +556,7 @@ impl Capacity {
             "workspace does not match the capacity model"
         );
         let qdd_leg = &qdd[PELVIS_DOF..];
-        let mut task = Task::new(self, ws, supports);
+        let mut task = Task::new(self, ws, contacts);
         let mut lps = Lps {
             nl,
             nm,
@@ -579,11 +578,11 @@ impl Capacity {
         joint::hip_axis(self, &mut lps, &task, ws, inputs, settings);
         joint::torque_ratio(&mut lps, &task, inputs);
         acceleration::qdd_ratio(&mut lps, &task, inputs);
-        let f = foot::foot(self, model, ws, inputs, &settings.foot_point, &mut jac);
+        let f = foot::foot(self, model, ws, inputs, &contacts.foot_point, &mut jac);
         lps.cws.out.foot_singular = false;
         foot::foot_force(&mut lps, &task, &f, &jac, settings);
         foot::foot_acceleration(self, &mut lps, &task, ws, &f, &jac, settings);
-        foot::pad_force(&mut lps, &task, ws, &jac, supports.pad, settings);
+        foot::pad_force(&mut lps, &task, ws, &jac, contacts.pad, settings);
         foot::polygon(&mut lps, &task, ws, &jac, settings);
         lps.st.foot_singular = lps.cws.out.foot_singular;
         lps.cws.out.capacity_feasible = lps.st.feasible;

@@ -51,7 +51,7 @@ pub struct State {
 /// little-endian, f64 as IEEE bit patterns, so a round trip is bit for bit). The glue's
 /// envelope (`fmi::fmustate`) adds a CRC-32 over all of it; what decodes is validated here.
 const STATE_MAGIC: &[u8; 8] = b"MYOFMUST";
-const STATE_VERSION: u32 = 13;
+const STATE_VERSION: u32 = 14;
 
 impl State {
     /// The status of a result that merits a warning (the message is logged in any case).

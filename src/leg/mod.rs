@@ -25,8 +25,8 @@ use crate::analysis::{
     Carry, Criterion, Extras, Pad, Shape, SoSettings, StaticOptimization, Support,
 };
 use crate::capacity::{
-    Capacity, CapacityInputs, CapacitySettings, CapacityStatus, CapacityWorkspace, PadContact,
-    Slot, Supports,
+    Capacity, CapacityInputs, CapacitySettings, CapacityStatus, CapacityWorkspace, Contacts,
+    PadContact, Slot,
 };
 use crate::fatigue::{
     DriveBasis, Fatigue, FatigueError, FatigueModel, MuscleGroup, ThreeCompartmentParams,
@@ -65,7 +65,7 @@ pub enum MotionInput {
     #[default]
     Joints = 0,
     /// 1: hip flexion, hip adduction, knee and ankle solved from `Inputs::contact` (the foot
-    /// point `CapacitySettings::foot_point` on its target, the foot at its pitch); the pelvis
+    /// point `Params::foot_point` on its target, the foot at its pitch); the pelvis
     /// and the other leg coordinates from the inputs (`crate::model::foot_contact`).
     FootContact = 1,
 }
@@ -165,6 +165,9 @@ impl Default for Seat {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Params {
     pub motion_input: MotionInput,
+    /// The point on the foot (calcn frame, m) the foot contact puts on its target, the pad
+    /// acts at and the foot LPs push or accelerate.
+    pub foot_point: [f64; 3],
     pub seat: Seat,
     pub foot_load: FootLoad,
     pub derivatives: Derivatives,
@@ -406,8 +409,8 @@ pub struct Leg {
     pad_bound: f64,
     /// The static optimisation's extra variables for this run (the seat's and the pad's).
     so_shape: Shape,
-    /// The seat's share and the pad, for the capacity LPs.
-    supports: Supports,
+    /// The foot point, the seat's share and the pad, for the capacity LPs.
+    contacts: Contacts,
     /// The coordinates, speeds and accelerations of this step (inputs, solved or estimated).
     q: Vec<f64>,
     qd: Vec<f64>,
@@ -444,7 +447,7 @@ impl Leg {
             pad_columns: [vec![0.0; model.n_leg()], vec![0.0; model.n_leg()]],
             pad_bound: 0.0,
             so_shape: Shape::default(),
-            supports: Supports::default(),
+            contacts: Contacts::at(crate::model::foot_contact::default_foot_point(&model)),
             q: vec![0.0; nc],
             qd: vec![0.0; nc],
             qdd: vec![0.0; nc],
@@ -503,6 +506,7 @@ impl Leg {
         let nm = self.model.muscles.len();
         Params {
             motion_input: MotionInput::Joints,
+            foot_point: crate::model::foot_contact::default_foot_point(&self.model),
             seat: Seat::default(),
             foot_load: FootLoad::Inputs,
             derivatives: Derivatives::Inputs,
@@ -736,7 +740,7 @@ impl Leg {
             // tangential part is the static optimisation's to choose.
             self.pad_geometry(&inputs.pad, params);
         } else {
-            self.supports.pad = None;
+            self.contacts.pad = None;
         }
         self.model.muscle_geometry(&mut self.ws, &self.q, &self.qd);
         self.model.inverse_dynamics(&mut self.ws, &self.load);
@@ -889,7 +893,7 @@ impl Leg {
             let sol = contact.solve(
                 &self.model,
                 &mut self.ws,
-                &params.capacity.foot_point,
+                &params.foot_point,
                 &inputs.contact,
                 if memory.contact_warm {
                     Start::Previous
@@ -969,13 +973,13 @@ impl Leg {
         self.model.joint_reactions(&mut self.ws, &self.so.force);
         out.seat_force = self.so.support_force;
         out.seat_force_vector = [0.0; 3];
-        self.supports.support = [0.0; crate::model::MAX_LEG];
+        self.contacts.support = [0.0; crate::model::MAX_LEG];
         if let Some((body, point, normal)) = seat {
             let f = normal * self.so.support_force;
             self.model
                 .reactions_add_load(&mut self.ws, body, &point, &f);
             out.seat_force_vector = [f[0], f[1], f[2]];
-            for (s, g) in self.supports.support.iter_mut().zip(&self.support_column) {
+            for (s, g) in self.contacts.support.iter_mut().zip(&self.support_column) {
                 *s = g * self.so.support_force;
             }
         }
@@ -1007,7 +1011,7 @@ impl Leg {
         use nalgebra::Vector3;
         let foot = self.model.foot_body();
         let b = &self.ws.bodies[foot];
-        let p = b.pos + b.rot * Vector3::from(params.capacity.foot_point);
+        let p = b.pos + b.rot * Vector3::from(params.foot_point);
         let n = Vector3::from(pad.normal);
         let n = if n.norm() > 0.0 { n.normalize() } else { n };
         let z = self.ws.bodies[0].rot.column(2).into_owned();
@@ -1038,7 +1042,7 @@ impl Leg {
         } else {
             0.0
         };
-        self.supports.pad = Some(PadContact {
+        self.contacts.pad = Some(PadContact {
             normal: n.into(),
             friction: pad.friction,
         });
@@ -1174,11 +1178,12 @@ impl Leg {
                 }
             }),
         });
+        self.contacts.foot_point = params.foot_point;
         let status = self.cap.compute_with(
             &self.model,
             &self.ws,
             &self.load,
-            &self.supports,
+            &self.contacts,
             &inputs.capacity,
             &params.capacity,
             qdd,
@@ -1197,7 +1202,7 @@ impl Leg {
         out.pad_max_force = o.pad_max_force;
         out.polygon.copy_from_slice(&o.polygon);
         out.capacity_failed = o.failed;
-        out.pad_demand = match self.supports.pad {
+        out.pad_demand = match self.contacts.pad {
             None => 0.0,
             Some(_) => {
                 let demand = inputs.pad.normal_force.max(0.0);

@@ -32,6 +32,13 @@ use super::kinematics::{point_jacobian, v3};
 use super::workspace::BodyState;
 use super::{Model, Workspace, MAX_LEG, PELVIS_DOF};
 
+pub use myofmu_facts::FOOT_POINT_R;
+
+/// The foot point of a leg of `model` by default: [`FOOT_POINT_R`], mirrored for a left leg.
+pub fn default_foot_point(model: &Model) -> [f64; 3] {
+    myofmu_facts::default_foot_point(&model.side)
+}
+
 /// Length that weights the pitch error against the point error in the closest posture of an
 /// out-of-reach target (m/rad): 1 mrad of pitch counts as 0.1 mm, about a foot length's lever.
 pub const PITCH_LENGTH: f64 = 0.1;

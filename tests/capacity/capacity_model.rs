@@ -10,9 +10,10 @@ use crate::support::common;
 
 use crate::support::testgen::Rng;
 use myofmu::capacity::{
-    Capacity, CapacityInputs, CapacityMode, CapacitySettings, CapacityWorkspace,
+    Capacity, CapacityInputs, CapacityMode, CapacitySettings, CapacityWorkspace, Contacts,
     FiberVelocityScheme, Slot,
 };
+use myofmu::model::foot_contact::default_foot_point;
 use myofmu::model::{ExternalLoad, Model, Workspace, PELVIS_DOF};
 use myofmu::solver::lp::maximise_linear;
 use myofmu::solver::reference::reference_settings;
@@ -300,7 +301,7 @@ fn every_lp_matches_an_independent_clarabel_solution() {
             rng.range(-1.0, 1.0),
             rng.range(-1.0, 1.0),
         ];
-        let ind = independent(&model, &st, &settings.foot_point);
+        let ind = independent(&model, &st, &default_foot_point(&model));
         let r = |i: usize, k: usize| ind.r[i * nl + k];
         let qdd_in = &st.qdd[PELVIS_DOF..];
 
@@ -538,7 +539,7 @@ fn mass_matrix_matches_inverse_dynamics() {
             &mut cws,
         );
         cap.compute(&model, &ws, &st.load, &inputs, &settings, &st.qdd, &mut cws);
-        let ind = independent(&model, &st, &settings.foot_point);
+        let ind = independent(&model, &st, &default_foot_point(&model));
         let scale = ind.mass.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         for k in 0..nl * nl {
             worst = worst.max((cws.mass[k] - ind.mass[k]).abs() / scale);
@@ -576,10 +577,12 @@ fn straight_leg_foot_force_is_capped_and_flagged() {
     let ankle = ws.joints[talus].origin;
     let b = ws.bodies[foot];
     let local = b.rot.transpose() * (ankle - b.pos);
-    settings.foot_point = local.into();
+    let at_ankle = Contacts::at(local.into());
     let hip = ws.joints[cap.femur].origin;
     inputs.foot_direction = (ankle - hip).normalize().into();
-    cap.compute(&model, &ws, &load, &inputs, &settings, &z, &mut cws);
+    cap.compute_with(
+        &model, &ws, &load, &at_ankle, &inputs, &settings, &z, &mut cws,
+    );
     eprintln!(
         "ankle centre, straight leg, along the leg: foot force {} N (singular {})",
         cws.out.foot_max_force, cws.out.foot_singular
@@ -589,9 +592,11 @@ fn straight_leg_foot_force_is_capped_and_flagged() {
     assert!(cws.out.foot_singular);
     // A small cap is reached and flagged wherever the leg can push at all.
     settings.foot_force_cap = 50.0;
-    settings.foot_point = myofmu::capacity::FOOT_POINT_R;
+    let at_foot = Contacts::at(myofmu::model::foot_contact::FOOT_POINT_R);
     inputs.foot_direction = [0.0, -1.0, 0.0];
-    cap.compute(&model, &ws, &load, &inputs, &settings, &z, &mut cws);
+    cap.compute_with(
+        &model, &ws, &load, &at_foot, &inputs, &settings, &z, &mut cws,
+    );
     assert_eq!(cws.out.foot_max_force, 50.0);
     assert!(cws.out.foot_singular);
 }

@@ -30,7 +30,7 @@ fn run(
     let mut params = leg.params();
     params.foot_load = foot_load;
     params.so.criterion = criterion;
-    params.capacity.foot_point = FOOT_POINT;
+    params.foot_point = FOOT_POINT;
     leg.configure(&params);
     let (mut mem, mut out) = (leg.memory(), leg.outputs());
     leg.evaluate(0.0, inputs, &params, &mut mem, &mut out)

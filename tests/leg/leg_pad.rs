@@ -41,7 +41,7 @@ fn run(leg: &mut Leg, criterion: Criterion, inputs: &Inputs) -> (Params, Outputs
     let mut params = leg.params();
     params.foot_load = FootLoad::Chosen;
     params.so.criterion = criterion;
-    params.capacity.foot_point = [0.16, -0.02, 0.0];
+    params.foot_point = [0.16, -0.02, 0.0];
     leg.configure(&params);
     let (mut mem, mut out) = (leg.memory(), leg.outputs());
     leg.evaluate(0.0, inputs, &params, &mut mem, &mut out)
@@ -116,7 +116,7 @@ fn an_independent_clarabel_solve_gives_the_same_direction() {
         params.foot_load = FootLoad::Chosen;
         params.so.criterion = crit;
         params.so.activation_exponent = p;
-        params.capacity.foot_point = [0.16, -0.02, 0.0];
+        params.foot_point = [0.16, -0.02, 0.0];
         l.configure(&params);
         let (mut mem, mut out) = (l.memory(), l.outputs());
         l.evaluate(0.0, &inputs, &params, &mut mem, &mut out)
@@ -208,7 +208,7 @@ fn the_polygon_is_the_foot_force_maximum_along_each_direction() {
     inputs.q[m.coordinate_index("hip_flexion_r").unwrap()] = 1.4;
     inputs.q[m.coordinate_index("knee_angle_r").unwrap()] = -1.2;
     let mut params = l.params();
-    params.capacity.foot_point = [0.16, -0.02, 0.0];
+    params.foot_point = [0.16, -0.02, 0.0];
     params.capacity.polygon = true;
     l.configure(&params);
     let (mut mem, mut out) = (l.memory(), l.outputs());
@@ -225,7 +225,7 @@ fn the_polygon_is_the_foot_force_maximum_along_each_direction() {
     let tilt = inputs.q[m.coordinate_index("pelvis_tilt").unwrap()];
     let rot = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), tilt).into_inner();
     let mut off = l.params();
-    off.capacity.foot_point = params.capacity.foot_point;
+    off.foot_point = params.foot_point;
     for k in [0, 9, 13, 18, 27, 31] {
         let d = polygon_direction(&rot, k);
         // Forward is horizontal, 90 deg is up: the tilt does not turn the polygon.
@@ -273,7 +273,7 @@ fn minimal_joint_torques_choose_the_foot_force_no_grid_point_beats() {
         let mut params = l.params();
         params.foot_load = FootLoad::MinTorque;
         params.so.criterion = Criterion::try_from(c).unwrap();
-        params.capacity.foot_point = [0.16, -0.02, 0.0];
+        params.foot_point = [0.16, -0.02, 0.0];
         l.configure(&params);
         let (mut mem, mut out) = (l.memory(), l.outputs());
         l.evaluate(0.0, &inputs, &params, &mut mem, &mut out)
@@ -302,7 +302,7 @@ fn minimal_joint_torques_choose_the_foot_force_no_grid_point_beats() {
     assert!(us.hypot(ul) <= bound * (1.0 + 1e-12));
     // Joint torques under a given foot force: foot_load 0.
     let mut given = l.params();
-    given.capacity.foot_point = [0.16, -0.02, 0.0];
+    given.foot_point = [0.16, -0.02, 0.0];
     l.configure(&given);
     let mut torques = |force: Vector3<f64>| {
         let mut i = inputs.clone();

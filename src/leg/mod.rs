@@ -14,29 +14,36 @@
 //! next). [`Leg::evaluate`] computes the outputs of one instant, [`Leg::commit`] moves the
 //! memory over a step; neither allocates. The FMU bridge only maps variables onto these
 //! types; examples, benches and tests call the same two functions.
+//!
+//! Here the types and the orchestration; the stages of a step in their modules: the posture
+//! (`motion`), the static optimisation and the reactions (`muscles`), the seat and the pad
+//! (`seat_pad`), the capacity LPs and the fatigue drive (`capacity`), the estimated
+//! derivatives ([`derivatives`]).
 
+mod capacity;
 pub mod derivatives;
+mod motion;
+mod muscles;
+mod seat_pad;
 
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use crate::analysis::{
-    Carry, Criterion, Extras, Pad, Shape, SoSettings, StaticOptimization, Support,
-};
+use crate::analysis::{Carry, Criterion, Shape, SoSettings, StaticOptimization};
 use crate::capacity::{
-    Capacity, CapacityInputs, CapacitySettings, CapacityStatus, CapacityWorkspace, Contacts,
-    PadContact, Slot,
+    Capacity, CapacityInputs, CapacitySettings, CapacityWorkspace, Contacts, Slot,
 };
 use crate::fatigue::{
     DriveBasis, Fatigue, FatigueError, FatigueModel, MuscleGroup, ThreeCompartmentParams,
 };
-use crate::model::{ContactTarget, ExternalLoad, FootContact, Model, Start, Workspace, PELVIS_DOF};
+use crate::model::{ContactTarget, ExternalLoad, FootContact, Model, Workspace, PELVIS_DOF};
 use crate::solver::generators;
 use crate::solver::minmax::MinMaxWarm;
 use crate::solver::simplex::Basis;
 use crate::solver::Status as SolverStatus;
 pub use derivatives::{Derivatives, History};
+pub use seat_pad::pad_direction;
 
 /// What drives fatigue over a step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -847,405 +854,6 @@ impl Leg {
         Ok(())
     }
 
-    /// The coordinates, speeds and accelerations of this instant into `self.q`, `qd`, `qdd`
-    /// and the leg outputs: the inputs, or the foot-contact solution (warm-started from the
-    /// last committed step); speeds and accelerations estimated from the q history under
-    /// `Derivatives::Estimated`.
-    fn motion(
-        &mut self,
-        time: f64,
-        inputs: &Inputs,
-        params: &Params,
-        memory: &mut Memory,
-        out: &mut Outputs,
-        report: &mut Report,
-    ) -> Result<(), StepError> {
-        self.q.copy_from_slice(&inputs.q);
-        self.qd.copy_from_slice(&inputs.qd);
-        self.qdd.copy_from_slice(&inputs.qdd);
-        // Locked coordinates held before anything sees the posture (the foot-contact solve
-        // keeps them as it keeps every coordinate it does not solve for).
-        let estimated = params.derivatives == Derivatives::Estimated;
-        out.locked_overridden =
-            self.model
-                .hold_locked(&mut self.q, &mut self.qd, &mut self.qdd, !estimated);
-        report.locked_overridden = out.locked_overridden & !memory.last.locked_overridden;
-        let was_out = memory.last.out_of_reach;
-        if params.motion_input == MotionInput::FootContact {
-            let contact = self
-                .contact
-                .as_mut()
-                .map_err(|reason| StepError::FootContact {
-                    time,
-                    reason: reason.clone(),
-                })?;
-            if memory.contact_warm {
-                // Second-order extrapolation over a short step: one Newton step then lands
-                // on the solution (the error left is O(dt^3)).
-                let dt = time - memory.contact_time;
-                let dt = if dt > 0.0 && dt <= 0.05 { dt } else { 0.0 };
-                for u in contact.unknowns() {
-                    let l = u - PELVIS_DOF;
-                    self.q[u] = memory.contact_q[l]
-                        + dt * (memory.contact_qd[l] + 0.5 * dt * memory.contact_qdd[l]);
-                }
-            }
-            let sol = contact.solve(
-                &self.model,
-                &mut self.ws,
-                &params.foot_point,
-                &inputs.contact,
-                if memory.contact_warm {
-                    Start::Previous
-                } else {
-                    Start::Seeds
-                },
-                &mut self.q,
-                &mut self.qd,
-                &mut self.qdd,
-            );
-            out.contact_position_error = sol.position_error;
-            out.contact_pitch_error = sol.pitch_error;
-            out.out_of_reach = !sol.reached;
-        } else {
-            out.contact_position_error = 0.0;
-            out.contact_pitch_error = 0.0;
-            out.out_of_reach = false;
-        }
-        report.became_out_of_reach = out.out_of_reach && !was_out;
-        if estimated {
-            memory
-                .history
-                .estimate(time, &self.q, &mut self.qd, &mut self.qdd);
-            // The estimate of a held coordinate is zero up to rounding: exactly zero.
-            self.model
-                .hold_locked(&mut self.q, &mut self.qd, &mut self.qdd, false);
-        }
-        out.leg_q.copy_from_slice(&self.q[PELVIS_DOF..]);
-        out.leg_qd.copy_from_slice(&self.qd[PELVIS_DOF..]);
-        out.leg_qdd.copy_from_slice(&self.qdd[PELVIS_DOF..]);
-        Ok(())
-    }
-
-    /// Static optimisation and joint reactions (after the model).
-    fn solve_muscles(
-        &mut self,
-        time: f64,
-        params: &Params,
-        memory: &mut Memory,
-        out: &mut Outputs,
-        report: &mut Report,
-    ) -> Result<(), StepError> {
-        let seat = self.seat_geometry(&params.seat);
-        if params.foot_load == FootLoad::MinTorque {
-            self.min_torque_pad(out);
-        }
-        // The fatigue's capacity scales the active forces of this step.
-        let extras = Extras {
-            active_scale: Some(&out.fatigue),
-            support: seat.map(|_| Support {
-                column: &self.support_column,
-                max: self.support_max,
-            }),
-            pad: (params.foot_load == FootLoad::Chosen).then_some(Pad {
-                columns: [&self.pad_columns[0], &self.pad_columns[1]],
-                bound: self.pad_bound,
-            }),
-        };
-        let status = self.so.solve_with(
-            &self.model,
-            &self.ws,
-            &params.so,
-            memory.carry.previous(time).as_ref(),
-            &self.strength_eff,
-            &extras,
-        );
-        if !status.is_solved() {
-            return Err(StepError::Solver {
-                time,
-                status,
-                criterion: params.so.criterion,
-            });
-        }
-        if params.foot_load == FootLoad::Chosen {
-            self.pad_force(out, self.so.pad_tangential);
-        }
-        self.model.joint_reactions(&mut self.ws, &self.so.force);
-        out.seat_force = self.so.support_force;
-        out.seat_force_vector = [0.0; 3];
-        self.contacts.support = [0.0; crate::model::MAX_LEG];
-        if let Some((body, point, normal)) = seat {
-            let f = normal * self.so.support_force;
-            self.model
-                .reactions_add_load(&mut self.ws, body, &point, &f);
-            out.seat_force_vector = [f[0], f[1], f[2]];
-            for (s, g) in self.contacts.support.iter_mut().zip(&self.support_column) {
-                *s = g * self.so.support_force;
-            }
-        }
-        for (from, to) in [
-            (&self.so.force, &mut out.force),
-            (&self.so.activation, &mut out.activation),
-            (&self.so.fiber_length, &mut out.fiber_length),
-            (&self.so.fmax, &mut out.fmax),
-            (&self.so.reserve, &mut out.reserve),
-        ] {
-            to.copy_from_slice(from);
-        }
-        for j in 1..self.model.joints.len() {
-            for k in 0..3 {
-                out.reaction_force[3 * (j - 1) + k] = self.ws.reaction_force[j][k];
-                out.reaction_moment[3 * (j - 1) + k] = self.ws.reaction_moment[j][k];
-            }
-        }
-        report.muscles_unsolved = self.so.degraded;
-        report.became_infeasible = memory.last.feasible && !self.so.feasible && !self.so.degraded;
-        out.feasible = self.so.feasible;
-        Ok(())
-    }
-
-    /// The pad's frame at the foot point and the load of its normal push into `self.load`;
-    /// its tangential columns and bound for the static optimisation, its normal and friction
-    /// for the capacity LPs.
-    fn pad_geometry(&mut self, pad: &PadInputs, params: &Params) {
-        use nalgebra::Vector3;
-        let foot = self.model.foot_body();
-        let b = &self.ws.bodies[foot];
-        let p = b.pos + b.rot * Vector3::from(params.foot_point);
-        let n = Vector3::from(pad.normal);
-        let n = if n.norm() > 0.0 { n.normalize() } else { n };
-        let z = self.ws.bodies[0].rot.column(2).into_owned();
-        let (sag, lat) = crate::capacity::pad_tangents(&n, &z);
-        self.pad_frame = [p, n, sag, lat];
-        let normal = pad.normal_force.max(0.0);
-        self.load = ExternalLoad {
-            force: (-normal * n).into(),
-            point: p.into(),
-            torque: [0.0; 3],
-        };
-        let mut jv = [Vector3::zeros(); crate::model::MAX_LEG];
-        let mut jw = jv;
-        crate::model::kinematics::point_jacobian(&self.model, &self.ws, foot, &p, &mut jv, &mut jw);
-        // The pad pushes the foot back with minus the foot's force: a tangential part u N t
-        // of the foot's force asks the muscles for -J^T (u N t) less.
-        for (k, t) in [sag, lat].iter().enumerate() {
-            let mut column = std::mem::take(&mut self.pad_columns[k]);
-            for (g, v) in column.iter_mut().zip(&jv) {
-                *g = -normal * v.dot(t);
-            }
-            self.zero_locked(&mut column);
-            self.pad_columns[k] = column;
-        }
-        // The exact Coulomb cone at this normal force: |u| <= mu, a disk of the kernel.
-        self.pad_bound = if normal > 0.0 {
-            pad.friction.max(0.0)
-        } else {
-            0.0
-        };
-        self.contacts.pad = Some(PadContact {
-            normal: n.into(),
-            friction: pad.friction,
-        });
-    }
-
-    /// Zeroes the entries of the locked leg coordinates in a per-leg-coordinate vector: what
-    /// the model's locks carry.
-    fn zero_locked(&self, v: &mut [f64]) {
-        for (c, coord) in self.model.leg_coordinates().iter().enumerate() {
-            if coord.locked {
-                v[c] = 0.0;
-            }
-        }
-    }
-
-    /// Under `FootLoad::MinTorque`, before the static optimisation: the tangential fractions
-    /// (and the seat's share) that minimise `|tau − C u − g s|²`, the torques the muscles must
-    /// give, then the foot force as under `Chosen`. The static optimisation sees it fixed (its
-    /// pad is off) and chooses the seat again with the muscles.
-    fn min_torque_pad(&mut self, out: &mut Outputs) {
-        let b = self.pad_bound;
-        let s_max = if self.support_max > 0.0 { 1.0 } else { 0.0 };
-        for (v, g) in self.support_scaled.iter_mut().zip(&self.support_column) {
-            *v = g * self.support_max;
-        }
-        // The torques the muscles must give: none at a locked coordinate (its lock's).
-        let mut tau = [0.0; crate::model::MAX_LEG];
-        let tau = &mut tau[..self.ws.tau.len()];
-        tau.copy_from_slice(&self.ws.tau);
-        self.zero_locked(tau);
-        let [u_sag, u_lat, _] = crate::solver::box_lsq::disk_least_squares(
-            [
-                &self.pad_columns[0],
-                &self.pad_columns[1],
-                &self.support_scaled,
-            ],
-            tau,
-            b,
-            0.0,
-            s_max,
-        );
-        self.pad_force(out, [u_sag, u_lat]);
-    }
-
-    /// After the static optimisation under `FootLoad::Chosen` (or `MinTorque`'s least
-    /// squares): the foot force of the tangential fractions `[u_sag, u_lat]`, the load on the
-    /// foot and the inverse dynamics with it (so the reactions, the capacity LPs and `tau`
-    /// see it), and its direction.
-    fn pad_force(&mut self, out: &mut Outputs, [u_sag, u_lat]: [f64; 2]) {
-        let [p, n, sag, lat] = self.pad_frame;
-        let normal = -self
-            .load
-            .force
-            .iter()
-            .zip(n.iter())
-            .map(|(f, n)| f * n)
-            .sum::<f64>();
-        let f = normal * (n + u_sag * sag + u_lat * lat);
-        self.load = ExternalLoad {
-            force: (-f).into(),
-            point: p.into(),
-            torque: [0.0; 3],
-        };
-        self.model.inverse_dynamics(&mut self.ws, &self.load);
-        out.tau.copy_from_slice(&self.ws.tau);
-        out.foot_force = f.into();
-        let z = self.ws.bodies[0].rot.column(2).into_owned();
-        (out.foot_force_angle, out.foot_force_lateral) = pad_direction(&f, &n, &z);
-    }
-
-    /// The seat's generalized force per newton (its column) and largest force for the static
-    /// optimisation, and its body, ground point and unit normal; `None` (and no column)
-    /// without a seat.
-    fn seat_geometry(
-        &mut self,
-        seat: &Seat,
-    ) -> Option<(usize, nalgebra::Vector3<f64>, nalgebra::Vector3<f64>)> {
-        let normal = nalgebra::Vector3::from(seat.normal);
-        let usable = seat.max_force > 0.0 && normal.norm() > 0.0;
-        let Some(femur) = self.femur.filter(|_| usable) else {
-            self.support_max = 0.0;
-            return None;
-        };
-        let normal = normal.normalize();
-        let b = &self.ws.bodies[femur];
-        let point = b.pos + b.rot * nalgebra::Vector3::from(seat.point);
-        let mut jv = [nalgebra::Vector3::zeros(); crate::model::MAX_LEG];
-        let mut jw = jv;
-        crate::model::kinematics::point_jacobian(
-            &self.model,
-            &self.ws,
-            femur,
-            &point,
-            &mut jv,
-            &mut jw,
-        );
-        for (g, v) in self.support_column.iter_mut().zip(&jv) {
-            *g = v.dot(&normal);
-        }
-        let mut column = std::mem::take(&mut self.support_column);
-        self.zero_locked(&mut column);
-        self.support_column = column;
-        self.support_max = seat.max_force;
-        Some((femur, point, normal))
-    }
-
-    /// The capacity LPs on the static optimisation's force bounds of this step, so strength
-    /// and fatigue act on both alike.
-    fn solve_capacity(
-        &mut self,
-        inputs: &Inputs,
-        params: &Params,
-        out: &mut Outputs,
-    ) -> CapacityStatus {
-        // The accelerations the model was evaluated with (inputs, solved or estimated).
-        let qdd = &self.qdd;
-        let rigid = params.so.tendon == crate::analysis::TendonMode::Rigid;
-        // The rigid-tendon SO leaves passive force out (as OpenSim's); capacity keeps it.
-        self.cap.bounds_from(
-            &self.ws,
-            &self.so.fmin,
-            &self.so.fmax,
-            rigid.then_some(&self.strength_eff[..]),
-            &mut self.cws,
-        );
-        self.cws.record(match params.exertion {
-            Exertion::Acceleration => Some(Slot::QddRatio),
-            _ => maximal_exertion(inputs, params).map(|(l, e)| {
-                if e > 0.0 {
-                    Slot::TauMax(l)
-                } else {
-                    Slot::TauMin(l)
-                }
-            }),
-        });
-        self.contacts.foot_point = params.foot_point;
-        let status = self.cap.compute_with(
-            &self.model,
-            &self.ws,
-            &self.load,
-            &self.contacts,
-            &inputs.capacity,
-            &params.capacity,
-            qdd,
-            &mut self.cws,
-        );
-        let o = &self.cws.out;
-        out.tau_max.copy_from_slice(&o.tau_max);
-        out.tau_min.copy_from_slice(&o.tau_min);
-        out.qdd_max.copy_from_slice(&o.qdd_max);
-        out.qdd_min.copy_from_slice(&o.qdd_min);
-        out.hip_axis_max_torque = o.hip_axis_max_torque;
-        out.torque_ratio_max = o.torque_ratio_max;
-        out.qdd_ratio_max = o.qdd_ratio_max;
-        out.foot_max_force = o.foot_max_force;
-        out.foot_max_acceleration = o.foot_max_acceleration;
-        out.pad_max_force = o.pad_max_force;
-        out.polygon.copy_from_slice(&o.polygon);
-        out.capacity_failed = o.failed;
-        out.pad_demand = match self.contacts.pad {
-            None => 0.0,
-            Some(_) => {
-                let demand = inputs.pad.normal_force.max(0.0);
-                if o.pad_max_force > 0.0 {
-                    demand / o.pad_max_force
-                } else if demand > 0.0 {
-                    PAD_DEMAND_BEYOND
-                } else {
-                    0.0
-                }
-            }
-        };
-        status
-    }
-
-    /// What drives fatigue over the coming step: the task's activations, or those of the
-    /// maximal-torque LP (back from its forces through the affine force model) times the
-    /// effort, or those of the maximal-acceleration LP. An LP without an optimum (or not
-    /// asked for) drives nothing.
-    fn fatigue_drive(&self, inputs: &Inputs, params: &Params, memory: &mut Memory, out: &Outputs) {
-        let drive = &mut memory.drive;
-        let effort = match params.exertion {
-            Exertion::Acceleration => Some((0, 1.0)),
-            _ => maximal_exertion(inputs, params),
-        };
-        match (params.exertion, effort, self.cws.recorded()) {
-            (Exertion::Task, _, _) => drive.copy_from_slice(&out.activation),
-            (Exertion::Maximal | Exertion::Acceleration, Some((_, e)), Some(x)) => {
-                for (i, d) in drive.iter_mut().enumerate() {
-                    let amin = self.cap.muscles[i].minimum_activation;
-                    let span = self.cws.f_max[i] - self.cws.f_min[i];
-                    let u = if span > 0.0 {
-                        ((x[i] - self.cws.f_min[i]) / span).clamp(0.0, 1.0)
-                    } else {
-                        0.0
-                    };
-                    *d = e.abs() * (amin + (1.0 - amin) * u);
-                }
-            }
-            _ => drive.fill(0.0),
-        }
-    }
-
     /// The text of the transitions in `report` at `time`, one message per `emit` (for a log;
     /// written as it is read, so it allocates nothing).
     pub fn describe(
@@ -1335,26 +943,6 @@ impl Leg {
     }
 }
 
-/// The direction of a foot force `f` against the pad normal `n`, with `z` the pelvis z axis
-/// (the normal of its sagittal plane): the signed angle from n to f in the sagittal plane
-/// (both projected onto it; positive about +z, i.e. toes-up for a forward normal) and the
-/// lateral deviation, the angle of f out of that plane less the normal's (positive along +z,
-/// to the right of a right leg). Radians; 0 for a zero force.
-pub fn pad_direction(
-    f: &nalgebra::Vector3<f64>,
-    n: &nalgebra::Vector3<f64>,
-    z: &nalgebra::Vector3<f64>,
-) -> (f64, f64) {
-    if f.norm() == 0.0 || n.norm() == 0.0 {
-        return (0.0, 0.0);
-    }
-    let fs = f - f.dot(z) * z;
-    let ns = n - n.dot(z) * z;
-    let angle = ns.cross(&fs).dot(z).atan2(ns.dot(&fs));
-    let elevation = |v: &nalgebra::Vector3<f64>| (v.dot(z) / v.norm()).clamp(-1.0, 1.0).asin();
-    (angle, elevation(f) - elevation(n))
-}
-
 /// A list written straight into the message (no String built): what `describe` reports.
 struct Listed<F: Fn(&mut fmt::Formatter<'_>) -> fmt::Result>(F);
 
@@ -1362,18 +950,4 @@ impl<F: Fn(&mut fmt::Formatter<'_>) -> fmt::Result> fmt::Display for Listed<F> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         (self.0)(f)
     }
-}
-
-/// Maximal exertion: the leg coordinate with the largest `|exertion|` and its effort.
-fn maximal_exertion(inputs: &Inputs, params: &Params) -> Option<(usize, f64)> {
-    if params.exertion != Exertion::Maximal {
-        return None;
-    }
-    let mut best: Option<(usize, f64)> = None;
-    for (l, &e) in inputs.exertion.iter().enumerate() {
-        if e != 0.0 && best.is_none_or(|(_, b)| e.abs() > b.abs()) {
-            best = Some((l, e));
-        }
-    }
-    best
 }

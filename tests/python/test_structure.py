@@ -16,16 +16,12 @@ Each failure names every offender. Run: ``pytest tests/python/test_structure.py`
 import re
 from pathlib import Path
 
-import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 # Spelled in two pieces so that a grep for the attribute does not find this file.
 PATH_ATTRIBUTE = "#" + "[path"
 MAX_FN_LINES = 150
 MODEL_AREAS = ["model", "muscle", "solver", "fatigue", "analysis", "capacity", "leg"]
-# The markers below are for checks other branches of issue 31 make hold; the person merging
-# them removes the markers (strict=False: an xpass is then not an error before that).
-OTHERS = pytest.mark.xfail(strict=False, reason="issue 31: other branches land the fix")
 
 
 def rust_files(*dirs: str) -> list[Path]:
@@ -170,7 +166,6 @@ def test_the_measure_ignores_braces_in_strings_comments_and_chars():
         p.unlink()
 
 
-@OTHERS
 def test_no_function_over_150_lines_in_src():
     long = [
         f"{rel(p)}:{start} {name} ({n} lines)"
@@ -193,7 +188,6 @@ def mentions(files: list[Path], needles: list[str]) -> list[str]:
     return hits
 
 
-@OTHERS
 def test_the_model_does_not_reach_up_into_the_fmi_layers():
     hits = mentions(
         rust_files(*(f"src/{a}" for a in MODEL_AREAS)),
@@ -202,7 +196,6 @@ def test_the_model_does_not_reach_up_into_the_fmi_layers():
     assert not hits, "the model's modules name the FMI layers:\n" + "\n".join(hits)
 
 
-@OTHERS
 def test_the_fmi_glue_does_not_name_the_bridge():
     hits = mentions(rust_files("src/fmi"), ["crate::fmu", "LegApp"])
     assert not hits, "src/fmi names the bridge:\n" + "\n".join(hits)

@@ -11,6 +11,7 @@
 
 pub mod dynamics;
 pub mod foot_contact;
+pub mod forward_dynamics;
 pub mod functions;
 pub mod kinematics;
 pub mod mass_matrix;
@@ -22,6 +23,7 @@ mod workspace;
 use serde::{Deserialize, Serialize};
 
 pub use foot_contact::{ContactSolution, ContactTarget, FootContact, Start};
+pub use forward_dynamics::{ForwardError, ForwardWorkspace};
 pub use functions::Function;
 pub use workspace::{ExternalLoad, Workspace, MAX_LEG};
 

@@ -10,10 +10,12 @@
 //!   lengthening speed (OpenSim's `equilibrateMuscles` rule), or [`FiberVelocity::Zero`].
 //! - a whole leg without allocating: [`bounds_into`].
 pub mod curves;
+pub mod derivatives;
 pub mod params;
 pub mod pennation;
 pub mod thelen;
 
+pub use derivatives::FiberRate;
 pub use params::ThelenParams;
 pub use thelen::{
     bounds_into, Equilibrium, EquilibriumStatus, FiberVelocity, ForceBounds, RigidFiber,

@@ -113,9 +113,14 @@ pub struct Thelen {
     pub tendon_slack_length: f64,
     /// `max_contraction_velocity * optimal_fiber_length` (m/s).
     pub max_fiber_velocity: f64,
+    /// In optimal fiber lengths per second.
+    pub max_contraction_velocity: f64,
     pub kshape_active: f64,
     pub passive: PassiveCurve,
     pub minimum_activation: f64,
+    /// Activation and deactivation time constants (s).
+    pub activation_time_constant: f64,
+    pub deactivation_time_constant: f64,
     pub tendon: TendonCurve,
     pub force_velocity: ForceVelocity,
     pub pennation: FixedWidthPennation,
@@ -155,9 +160,12 @@ impl Thelen {
             optimal_fiber_length: p.optimal_fiber_length,
             tendon_slack_length: p.tendon_slack_length,
             max_fiber_velocity: p.max_contraction_velocity * p.optimal_fiber_length,
+            max_contraction_velocity: p.max_contraction_velocity,
             kshape_active: p.kshape_active,
             passive: PassiveCurve::new(p.kshape_passive, p.fmax_muscle_strain),
             minimum_activation: p.minimum_activation,
+            activation_time_constant: p.activation_time_constant,
+            deactivation_time_constant: p.deactivation_time_constant,
             tendon: TendonCurve::new(p.fmax_tendon_strain),
             force_velocity: ForceVelocity::new(p.af, p.flen, fv_threshold),
             pennation: FixedWidthPennation::new(

@@ -6,3 +6,4 @@ myofmu_test_support::install_alloc_counter!();
 
 mod muscle_bounds;
 mod muscle_curves;
+mod muscle_derivatives;

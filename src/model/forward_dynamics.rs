@@ -1,6 +1,7 @@
-//! Forward dynamics of the leg on a prescribed (possibly moving) pelvis: the leg
-//! accelerations that the applied generalized forces, gravity, the pelvis motion and the
-//! external foot load give.
+//! Forward dynamics of the leg on a prescribed (possibly moving) pelvis through its mass
+//! matrix: the cross-check of the articulated-body algorithm ([`Model::forward_dynamics`]),
+//! which is faster for these 7 coordinates (docs/forward_dynamics.md), and the route that
+//! gives `M` and `h` to whoever needs them.
 //!
 //! `M(q) qdd = tau - h(q, qd)`, solved by Cholesky (the composite-rigid-body route,
 //! Featherstone 2008, ch. 6): `h` is the inverse dynamics ([`Model::inverse_dynamics`]) at
@@ -9,11 +10,8 @@
 //! from the body Jacobians (`capacity::dynamics::mass_matrix`). gait2392's knee translates
 //! with knee_angle (SimmSpline functions), so its motion subspace depends on `q`; the
 //! velocity-product term this brings (`S'(q) qd^2`) is in the kinematics' acceleration at
-//! `qdd = 0`, so the RNEA bias carries it without a term of its own, where an
-//! articulated-body pass would need it derived per joint. For 7 coordinates the mass matrix
-//! and its factor are a small part of one evaluation (docs/forward_dynamics.md measures it);
-//! Featherstone (2008, sec. 10.3) puts the crossing with the articulated-body algorithm near
-//! 9 bodies for unbranched chains.
+//! `qdd = 0`, so the RNEA bias carries it without a term of its own (as it does for the
+//! articulated-body pass, which starts from the same kinematics).
 //!
 //! A locked coordinate gets no equation: its acceleration is 0 and its row and column of
 //! `M` are replaced by the identity (the lock's reaction takes its generalized force). The
@@ -21,17 +19,17 @@
 use super::{ExternalLoad, Model, Workspace, MAX_LEG, PELVIS_DOF};
 use crate::capacity::dynamics::{cholesky, cholesky_solve, mass_matrix, MassMatrix};
 
-/// Why [`Model::forward_dynamics`] gave no accelerations.
+/// Why forward dynamics gave no accelerations.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ForwardError {
-    /// The leg's mass matrix (free block) is not positive definite, or a state is not
-    /// finite: the accelerations are left as NaN.
+    /// The leg's mass matrix (free block), or a joint's articulated inertia, is not positive
+    /// definite, or a state is not finite: the accelerations are NaN.
     MassMatrixNotPositiveDefinite,
 }
 
-/// Preallocated scratch of [`Model::forward_dynamics`], one per instance.
+/// Preallocated scratch of [`Model::forward_dynamics_by_mass_matrix`], one per instance.
 #[derive(Clone, Debug)]
-pub struct ForwardWorkspace {
+pub struct MassMatrixWorkspace {
     /// All coordinates' accelerations of the bias pass: the pelvis's, then 0 on the leg.
     qdd: Vec<f64>,
     /// Leg mass matrix, then its Cholesky factor (row-major `n_leg × n_leg`).
@@ -42,9 +40,9 @@ pub struct ForwardWorkspace {
     locked: u64,
 }
 
-impl ForwardWorkspace {
-    pub fn new(model: &Model) -> ForwardWorkspace {
-        ForwardWorkspace {
+impl MassMatrixWorkspace {
+    pub fn new(model: &Model) -> MassMatrixWorkspace {
+        MassMatrixWorkspace {
             qdd: vec![0.0; model.n_coordinates()],
             mass: [0.0; MAX_LEG * MAX_LEG],
             bias: [0.0; MAX_LEG],
@@ -54,18 +52,14 @@ impl ForwardWorkspace {
 }
 
 impl Model {
-    /// Leg accelerations `qdd_leg` (rad/s^2, `n_leg()` long) at coordinates `q` and speeds `qd`
-    /// (all coordinates, the model's order), the pelvis accelerating at `pelvis_qdd` (its six
-    /// coordinates), the leg coordinates driven by the generalized forces `tau` (N m, `n_leg()`
-    /// long: muscles, actuators, anything but gravity and `load`) and the foot loaded by `load`.
-    ///
-    /// Leaves in `ws` the kinematics and inverse dynamics of leg `qdd = 0` (run
-    /// [`Model::evaluate`] with the result for reactions at this state). Allocates nothing.
+    /// The accelerations of [`Model::forward_dynamics`] (same arguments) through the mass
+    /// matrix; leaves `M`'s Cholesky factor and `h` in `fws`, and in `ws` the kinematics and
+    /// inverse dynamics of leg `qdd = 0`. Allocates nothing.
     #[allow(clippy::too_many_arguments)]
-    pub fn forward_dynamics(
+    pub fn forward_dynamics_by_mass_matrix(
         &self,
         ws: &mut Workspace,
-        fws: &mut ForwardWorkspace,
+        fws: &mut MassMatrixWorkspace,
         q: &[f64],
         qd: &[f64],
         pelvis_qdd: &[f64],
@@ -76,7 +70,7 @@ impl Model {
         let nl = self.n_leg();
         assert!(
             pelvis_qdd.len() == PELVIS_DOF && tau.len() == nl && qdd_leg.len() == nl,
-            "forward_dynamics: pelvis_qdd has 6 entries, tau and qdd_leg n_leg"
+            "forward_dynamics_by_mass_matrix: pelvis_qdd has 6 entries, tau and qdd_leg n_leg"
         );
         fws.qdd[..PELVIS_DOF].copy_from_slice(pelvis_qdd);
         fws.qdd[PELVIS_DOF..].iter_mut().for_each(|a| *a = 0.0);

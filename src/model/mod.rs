@@ -9,6 +9,7 @@
 //! (`hip_flexion_r`, `hip_adduction_r`, `hip_rotation_r`, `knee_angle_r`, `ankle_angle_r`,
 //! `subtalar_angle_r`, `mtp_angle_r`). Signs are OpenSim's (knee_angle negative in flexion).
 
+pub mod articulated_body;
 pub mod dynamics;
 pub mod foot_contact;
 pub mod forward_dynamics;
@@ -22,8 +23,9 @@ mod workspace;
 
 use serde::{Deserialize, Serialize};
 
+pub use articulated_body::ForwardWorkspace;
 pub use foot_contact::{ContactSolution, ContactTarget, FootContact, Start};
-pub use forward_dynamics::{ForwardError, ForwardWorkspace};
+pub use forward_dynamics::{ForwardError, MassMatrixWorkspace};
 pub use functions::Function;
 pub use workspace::{ExternalLoad, Workspace, MAX_LEG};
 

@@ -17,7 +17,11 @@ fn derivatives_match_opensim() {
         return;
     };
     let model = Model::load(&common::data("gait2392_r.json")).unwrap();
-    let muscles: Vec<Thelen> = model.muscles.iter().map(|m| Thelen::new(&m.params)).collect();
+    let muscles: Vec<Thelen> = model
+        .muscles
+        .iter()
+        .map(|m| Thelen::new(&m.params))
+        .collect();
     let rel = |a: f64, b: f64, floor: f64| (a - b).abs() / b.abs().max(floor);
     let (mut w_adot, mut w_v, mut w_f, mut w_eq) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let (mut clamped, mut eq_n, mut eq_far, mut where_eq) = (0, 0, 0, String::new());
@@ -26,8 +30,16 @@ fn derivatives_match_opensim() {
         let i = model.muscles.iter().position(|m| m.name == name).unwrap();
         let m = &muscles[i];
         let (lmt, vmt) = (t.f(r, "length"), t.f(r, "speed"));
-        let (a, u, lce) = (t.f(r, "activation"), t.f(r, "excitation"), t.f(r, "fiber_length"));
-        w_adot = w_adot.max(rel(m.activation_rate(a, u), t.f(r, "activation_rate"), 1e-3));
+        let (a, u, lce) = (
+            t.f(r, "activation"),
+            t.f(r, "excitation"),
+            t.f(r, "fiber_length"),
+        );
+        w_adot = w_adot.max(rel(
+            m.activation_rate(a, u),
+            t.f(r, "activation_rate"),
+            1e-3,
+        ));
         let fr = m.fiber_rate(a, lce, lmt);
         clamped += fr.clamped as usize;
         // Floors: 1e-9 m/s and 1e-9 N, far below anything a step would notice.
@@ -35,8 +47,8 @@ fn derivatives_match_opensim() {
         w_f = w_f.max(rel(fr.tendon_force, t.f(r, "tendon_force"), 1e-9));
         if !t.s(r, "equilibrium_fiber_length").is_empty() {
             let theirs = t.f(r, "equilibrium_fiber_length");
-            let e = (m.equilibrium_fiber_length(a, lmt, vmt) - theirs).abs()
-                / m.optimal_fiber_length;
+            let e =
+                (m.equilibrium_fiber_length(a, lmt, vmt) - theirs).abs() / m.optimal_fiber_length;
             eq_n += 1;
             eq_far += (e > 1e-6) as usize;
             if e > w_eq {
@@ -53,10 +65,16 @@ fn derivatives_match_opensim() {
         t.rows.len()
     );
     assert!(w_adot < 1e-12 && w_v < 1e-9 && w_f < 1e-9);
-    assert!(clamped > 0, "no state at the minimum fiber length was drawn");
+    assert!(
+        clamped > 0,
+        "no state at the minimum fiber length was drawn"
+    );
     // OpenSim stops at 1e-8 F_iso of force error; a few states may have two equilibria
     // (Thelen::equilibrium_warm's note) or none in OpenSim (muscle_bounds.rs).
-    assert!(eq_far * 200 <= eq_n, "{eq_far} of {eq_n} equilibria beyond 1e-6 l_opt");
+    assert!(
+        eq_far * 200 <= eq_n,
+        "{eq_far} of {eq_n} equilibria beyond 1e-6 l_opt"
+    );
 }
 
 /// `Thelen::normalized_fiber_velocity` is the inverse of the force-velocity multiplier

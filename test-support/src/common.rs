@@ -283,35 +283,37 @@ pub fn outputs_finite(out: &myofmu::leg::Outputs) -> bool {
         .contains("null")
 }
 
-/// Runs `scripts/<script>` with the OpenSim Python on `osim` (a file under ../shared's
-/// models/) and reads the CSV it writes into target/tmp; None (a counted skip) where
-/// ../shared or a Python with opensim is absent.
-pub fn opensim_csv(script: &str, osim: &str, args: &[&str]) -> Option<Table> {
+/// Runs the module `myofmu_tools.<module>` with the OpenSim Python on `osim` (a file under
+/// ../shared's models/) and the further `args`, and reads the CSV it writes into target/tmp;
+/// None (a counted skip) where ../shared or a Python with opensim is absent.
+pub fn opensim_csv(module: &str, osim: &str, args: &[&str]) -> Option<Table> {
     let osim_path = reference(&format!("models/{osim}"))?;
     let Some(py) = opensim_python() else {
         skipped(&format!(
             "no Python with opensim (set MYOFMU_OPENSIM_PYTHON or run scripts/setup.sh): \
-             {script} against OpenSim not run"
+             myofmu_tools.{module} against OpenSim not run"
         ));
         return None;
     };
     let csv = target_tmp().join(format!(
         "{}_{osim}_{}.csv",
-        script.trim_end_matches(".py"),
+        module.replace('.', "_"),
         args.join("_")
     ));
+    // From python/ of this checkout, first on PYTHONPATH (as `opensim_moving_bounds`).
     let mut pythonpath = vec![root().join("python")];
     if let Some(p) = std::env::var_os("PYTHONPATH") {
         pythonpath.extend(std::env::split_paths(&p));
     }
     let st = std::process::Command::new(py)
-        .arg(root().join("scripts").join(script))
+        .arg("-m")
+        .arg(format!("myofmu_tools.{module}"))
         .arg(&osim_path)
         .args(args)
         .arg(&csv)
         .env("PYTHONPATH", std::env::join_paths(pythonpath).unwrap())
         .status()
         .unwrap();
-    assert!(st.success(), "scripts/{script} failed");
+    assert!(st.success(), "myofmu_tools.{module} failed");
     Some(read_csv(&csv))
 }

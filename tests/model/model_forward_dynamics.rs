@@ -1,6 +1,6 @@
 //! Forward dynamics (`Model::forward_dynamics`): inverse dynamics of its accelerations returns
 //! the applied generalized forces at random states (moving pelvis, foot load, locks), it
-//! allocates nothing, and its accelerations are OpenSim 4.6's (`scripts/opensim_forward.py`).
+//! allocates nothing, and its accelerations are OpenSim 4.6's (`myofmu_tools.opensim.forward`).
 use crate::support::alloc_counter::allocations;
 use crate::support::common;
 use myofmu::capacity::dynamics::mass_matrix;
@@ -237,7 +237,7 @@ fn forward_dynamics_allocates_nothing() {
 #[test]
 fn accelerations_match_opensim() {
     let Some(t) = common::opensim_csv(
-        "opensim_forward.py",
+        "opensim.forward",
         "gait2392_thelen2003muscle.osim",
         &["40", "5"],
     ) else {

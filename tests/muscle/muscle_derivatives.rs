@@ -1,6 +1,6 @@
 //! The muscle state derivatives (`Thelen::activation_rate`, `Thelen::fiber_rate`) and the
 //! initial fiber lengths (`Thelen::equilibrium_fiber_length`) against OpenSim 4.6 at random
-//! states (`scripts/opensim_muscle_rates.py`: random leg postures and speeds, activations,
+//! states (`myofmu_tools.opensim.muscle_rates`: random leg postures and speeds, activations,
 //! excitations and fiber lengths, 43 right-leg muscles), with OpenSim's muscle-tendon length
 //! and speed as inputs, so the muscle's own arithmetic is what is compared.
 use crate::support::common;
@@ -10,7 +10,7 @@ use myofmu::muscle::Thelen;
 #[test]
 fn derivatives_match_opensim() {
     let Some(t) = common::opensim_csv(
-        "opensim_muscle_rates.py",
+        "opensim.muscle_rates",
         "gait2392_thelen2003muscle.osim",
         &["60", "9"],
     ) else {

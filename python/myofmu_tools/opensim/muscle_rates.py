@@ -9,7 +9,7 @@ fiber length); `realizeVelocity`, the excitations set as the model's controls, t
 state's derivative) and `getTendonForce`. Then `equilibrateMuscles` at the same activations
 and speeds, and each muscle's equilibrium fiber length.
 
-    python scripts/opensim_muscle_rates.py MODEL.osim N SEED OUT.csv
+    PYTHONPATH=python python -m myofmu_tools.opensim.muscle_rates MODEL.osim N SEED OUT.csv
 
 Columns: sample, muscle, length, speed (muscle-tendon, OpenSim's), activation, excitation,
 fiber_length, activation_rate, fiber_velocity, tendon_force, equilibrium_fiber_length (empty
@@ -21,13 +21,16 @@ import sys
 
 import numpy as np
 
-from myofmu_tools.clutch_motion import LEG
-from myofmu_tools.opensim_tools import right_leg_muscles
+from myofmu_tools.pedal.clutch_motion import LEG
+from myofmu_tools.opensim.tools import right_leg_muscles
 from myofmu_tools.tables import write_csv
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    if argv in (["-h"], ["--help"]):
+        print(__doc__)
+        return 0
     if len(argv) != 4:
         print(__doc__, file=sys.stderr)
         return 2

@@ -9,7 +9,7 @@ random value inside their range and a random speed; the left leg and the lumbar 
 0 (with the pelvis prescribed they do not act on the right leg). Then `realizeAcceleration`,
 and each right-leg coordinate's `getAccelerationValue`.
 
-    python scripts/opensim_forward.py MODEL.osim N SEED OUT.csv
+    PYTHONPATH=python python -m myofmu_tools.opensim.forward MODEL.osim N SEED OUT.csv
 
 Columns: sample; per pelvis and right-leg coordinate c: q_c, u_c, and udot_c (the pelvis's
 prescribed, the leg's OpenSim's answer); tau_c per leg coordinate; force_x..z, point_x..z,
@@ -21,7 +21,7 @@ import sys
 
 import numpy as np
 
-from myofmu_tools.clutch_motion import LEG, PELVIS
+from myofmu_tools.pedal.clutch_motion import LEG, PELVIS
 from myofmu_tools.tables import write_csv
 
 
@@ -86,6 +86,9 @@ def accelerations(osim, model_file: str, row: dict) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    if argv in (["-h"], ["--help"]):
+        print(__doc__)
+        return 0
     if len(argv) != 4:
         print(__doc__, file=sys.stderr)
         return 2

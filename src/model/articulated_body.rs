@@ -15,6 +15,8 @@
 //! A locked coordinate gets no equation: its column is left out of its joint's motion
 //! subspace and its acceleration is 0 (the lock's reaction takes its generalized force). The
 //! caller holds its value and speed ([`Model::hold_locked`]).
+// Loops index several per-joint arrays at once; ranges read clearer here.
+#![allow(clippy::needless_range_loop)]
 use super::kinematics::v3;
 use super::{ExternalLoad, ForwardError, Model, Workspace, PELVIS_DOF};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
@@ -73,7 +75,7 @@ fn invert(d: &mut [[f64; J]; J], n: usize, inv: &mut [[f64; J]; J]) -> bool {
     (0..n).for_each(|i| inv[i][i] = 1.0);
     for i in 0..n {
         let p = d[i][i];
-        if !(p > 0.0) {
+        if p.is_nan() || p <= 0.0 {
             return false;
         }
         for j in 0..n {

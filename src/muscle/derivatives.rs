@@ -94,7 +94,8 @@ impl Thelen {
             (0.0, afl + 0.0 / af, 1.0 / af)
         } else {
             let fm0 = fv.threshold * asy_e;
-            (fm0, ecc(fm0), ((2.0 + 2.0 / af) * (-1.0)) / (flen - 1.0))
+            // OpenSim's `(2 + 2/Af)(-1)`: the same number.
+            (fm0, ecc(fm0), -(2.0 + 2.0 / af) / (flen - 1.0))
         };
         let v0 = k * (fm0 - afl) / b;
         let slope = k * 1.0 / b - (k * (fm0 - afl) / (b * b)) * db;

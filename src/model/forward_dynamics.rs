@@ -7,7 +7,7 @@
 //! Featherstone 2008, ch. 6): `h` is the inverse dynamics ([`Model::inverse_dynamics`]) at
 //! leg `qdd = 0` with the pelvis acceleration given, so it holds gravity, the velocity
 //! products, the pelvis's inertial coupling and the foot load; `M` is the leg's mass matrix
-//! from the body Jacobians (`capacity::dynamics::mass_matrix`). gait2392's knee translates
+//! from the body Jacobians ([`super::mass_matrix::mass_matrix`]). gait2392's knee translates
 //! with knee_angle (SimmSpline functions), so its motion subspace depends on `q`; the
 //! velocity-product term this brings (`S'(q) qd^2`) is in the kinematics' acceleration at
 //! `qdd = 0`, so the RNEA bias carries it without a term of its own (as it does for the
@@ -17,7 +17,7 @@
 //! `M` are replaced by the identity (the lock's reaction takes its generalized force). The
 //! caller holds its value and speed ([`Model::hold_locked`]).
 use super::{ExternalLoad, Model, Workspace, MAX_LEG, PELVIS_DOF};
-use crate::capacity::dynamics::{cholesky, cholesky_solve, mass_matrix, MassMatrix};
+use super::mass_matrix::{cholesky, cholesky_solve, mass_matrix, MassMatrix};
 
 /// Why forward dynamics gave no accelerations.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

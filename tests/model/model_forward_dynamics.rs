@@ -3,7 +3,7 @@
 //! allocates nothing, and its accelerations are OpenSim 4.6's (`myofmu_tools.opensim.forward`).
 use crate::support::alloc_counter::allocations;
 use crate::support::common;
-use myofmu::capacity::dynamics::mass_matrix;
+use myofmu::model::mass_matrix::mass_matrix;
 use myofmu::model::{
     ExternalLoad, ForwardWorkspace, MassMatrixWorkspace, Model, Workspace, MAX_LEG, PELVIS_DOF,
 };
@@ -319,7 +319,7 @@ fn accelerations_match_opensim() {
 /// the mass matrix and its Cholesky solve (median ns over random states, release build).
 #[test]
 fn forward_dynamics_cost() {
-    use myofmu::capacity::dynamics::{cholesky, cholesky_solve};
+    use myofmu::model::mass_matrix::{cholesky, cholesky_solve};
     use std::hint::black_box;
     use std::time::Instant;
     let model = Model::load(&common::data("subject01_r.json")).unwrap();

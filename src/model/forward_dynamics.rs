@@ -16,8 +16,8 @@
 //! A locked coordinate gets no equation: its acceleration is 0 and its row and column of
 //! `M` are replaced by the identity (the lock's reaction takes its generalized force). The
 //! caller holds its value and speed ([`Model::hold_locked`]).
-use super::{ExternalLoad, Model, Workspace, MAX_LEG, PELVIS_DOF};
 use super::mass_matrix::{cholesky, cholesky_solve, mass_matrix, MassMatrix};
+use super::{ExternalLoad, Model, Workspace, MAX_LEG, PELVIS_DOF};
 
 /// Why forward dynamics gave no accelerations.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -370,8 +370,13 @@ impl LegApp {
         let mut status = Status::Ok;
         if st.eval_warned {
             if self.logged != Some((st.time, report)) {
+                let vars = &self.vars;
+                let st = &*st;
+                let name = |field: &f64, f: &mut std::fmt::Formatter<'_>| {
+                    f.write_str(output_name(vars, st, field).unwrap_or("(an output)"))
+                };
                 self.leg
-                    .describe(&report, st.time, &st.params, &st.outputs, |msg| {
+                    .describe(&report, st.time, &st.params, &st.outputs, name, |msg| {
                         log.warning(format_args!("{}: {msg}", log.call()))
                     });
                 self.logged = Some((st.time, report));
@@ -799,6 +804,14 @@ impl Slave for LegApp {
 
 /// Whether `func` may set `v` in `phase`: not an output, and a parameter only before the end
 /// of initialization (inputs at any time). Logs why not.
+/// The name of the Real variable whose value is `field` of `st`, as the variable table
+/// declares it (how the leg's messages name an output).
+fn output_name<'a>(vars: &'a [Variable], st: &State, field: &f64) -> Option<&'a str> {
+    vars.iter()
+        .find(|v| matches!(st.place(v.role), Place::Real(x) if std::ptr::eq(x, field)))
+        .map(|v| v.name.as_str())
+}
+
 fn may_set(func: &str, v: &Variable, phase: Phase, log: &Logger) -> bool {
     let why = match (v.causality, phase) {
         (Causality::Output, _) => "is an output, it cannot be set",
@@ -907,6 +920,27 @@ mod tests {
 
     fn app() -> LegApp {
         LegApp::from_model_json(super::super::EMBEDDED_MODEL, "embedded").unwrap()
+    }
+
+    /// Every capacity LP is named in the messages by the output it fills, from the table.
+    #[test]
+    fn every_capacity_lp_names_its_output() {
+        let a = app();
+        let s = a.new_state();
+        let n_leg = a.model().n_leg();
+        let names: Vec<&str> = (0..crate::capacity::Slot::count(n_leg))
+            .map(|k| {
+                let slot = crate::capacity::Slot::from_index(k, n_leg).unwrap();
+                output_name(&a.vars, &s, s.outputs.filled_by(slot))
+                    .unwrap_or_else(|| panic!("{slot:?} fills no output of the table"))
+            })
+            .collect();
+        assert_eq!(names[0], "tau_max.hip_flexion_r");
+        assert!(names.contains(&"pad.max_normal_force") && names.contains(&"foot.polygon.deg90"));
+        let mut unique = names.clone();
+        unique.sort_unstable();
+        unique.dedup();
+        assert_eq!(unique.len(), names.len(), "{names:?}");
     }
 
     /// Every variable of the state set to a distinct value inside its range (-0.0 among

@@ -855,13 +855,15 @@ impl Leg {
     }
 
     /// The text of the transitions in `report` at `time`, one message per `emit` (for a log;
-    /// written as it is read, so it allocates nothing).
+    /// written as it is read, so it allocates nothing). An output is named by `name`, given
+    /// the field of `out` it is (the caller's names: the FMU's variable table).
     pub fn describe(
         &self,
         report: &Report,
         time: f64,
         params: &Params,
         out: &Outputs,
+        name: impl Fn(&f64, &mut fmt::Formatter<'_>) -> fmt::Result,
         mut emit: impl FnMut(&dyn fmt::Display),
     ) {
         let legs = self.model.leg_coordinates();
@@ -903,24 +905,9 @@ impl Leg {
                     let Some(slot) = Slot::from_index(k, legs.len()) else {
                         continue;
                     };
-                    let status = info.status;
-                    match slot {
-                        Slot::TauMax(c) => write!(f, " tau_max.{} ({status:?})", legs[c].name),
-                        Slot::TauMin(c) => write!(f, " tau_min.{} ({status:?})", legs[c].name),
-                        Slot::QddMax(c) => write!(f, " qdd_max.{} ({status:?})", legs[c].name),
-                        Slot::QddMin(c) => write!(f, " qdd_min.{} ({status:?})", legs[c].name),
-                        Slot::HipAxis => write!(f, " hip_axis.max_torque ({status:?})"),
-                        Slot::TorqueRatio => write!(f, " torque_ratio.max ({status:?})"),
-                        Slot::QddRatio => write!(f, " qdd_ratio.max ({status:?})"),
-                        Slot::FootForce => write!(f, " foot.max_force ({status:?})"),
-                        Slot::FootAcceleration => write!(f, " foot.max_acceleration ({status:?})"),
-                        Slot::PadForce => write!(f, " pad.max_normal_force ({status:?})"),
-                        Slot::Polygon(k) => write!(
-                            f,
-                            " foot.polygon.deg{} ({status:?})",
-                            k * 360 / crate::capacity::POLYGON_DIRECTIONS
-                        ),
-                    }?;
+                    f.write_str(" ")?;
+                    name(out.filled_by(slot), f)?;
+                    write!(f, " ({:?})", info.status)?;
                 }
                 Ok(())
             });
@@ -939,6 +926,25 @@ impl Leg {
                 "at time {time} the foot force or acceleration LP is unbounded (singular posture, straight knee?): reported at its cap ({} N, {} m/s2) with foot.singular = true",
                 params.capacity.foot_force_cap, params.capacity.foot_acceleration_cap
             ));
+        }
+    }
+}
+
+impl Outputs {
+    /// The output a capacity LP slot fills.
+    pub fn filled_by(&self, slot: Slot) -> &f64 {
+        match slot {
+            Slot::TauMax(c) => &self.tau_max[c],
+            Slot::TauMin(c) => &self.tau_min[c],
+            Slot::QddMax(c) => &self.qdd_max[c],
+            Slot::QddMin(c) => &self.qdd_min[c],
+            Slot::HipAxis => &self.hip_axis_max_torque,
+            Slot::TorqueRatio => &self.torque_ratio_max,
+            Slot::QddRatio => &self.qdd_ratio_max,
+            Slot::FootForce => &self.foot_max_force,
+            Slot::FootAcceleration => &self.foot_max_acceleration,
+            Slot::PadForce => &self.pad_max_force,
+            Slot::Polygon(k) => &self.polygon[k],
         }
     }
 }

@@ -102,6 +102,7 @@ fn locked_coordinates_are_held_still_and_said_once_per_transition() {
         0.0,
         &params,
         &out,
+        |_, f| f.write_str("an output"),
         |m| text.push_str(&m.to_string()),
     );
     assert!(

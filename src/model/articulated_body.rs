@@ -17,6 +17,7 @@
 //! caller holds its value and speed ([`Model::hold_locked`]).
 // Loops index several per-joint arrays at once; ranges read clearer here.
 #![allow(clippy::needless_range_loop)]
+use super::dynamics::BodyWrench;
 use super::kinematics::v3;
 use super::{ExternalLoad, ForwardError, Model, Workspace, PELVIS_DOF};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
@@ -113,14 +114,7 @@ impl Model {
         load: &ExternalLoad,
         qdd_leg: &mut [f64],
     ) -> Result<(), ForwardError> {
-        let nl = self.n_leg();
-        assert!(
-            pelvis_qdd.len() == PELVIS_DOF && tau.len() == nl && qdd_leg.len() == nl,
-            "forward_dynamics: pelvis_qdd has 6 entries, tau and qdd_leg n_leg"
-        );
-        aws.qdd[..PELVIS_DOF].copy_from_slice(pelvis_qdd);
-        aws.qdd[PELVIS_DOF..].iter_mut().for_each(|a| *a = 0.0);
-        self.kinematics(ws, q, qd, &aws.qdd);
+        self.kinematics_at_rest_leg(ws, &mut aws.qdd, q, qd, pelvis_qdd, tau, qdd_leg);
         self.articulated_bias(ws, aws, load);
         let nb = self.bodies.len();
         // Leaves to root: articulated inertias and bias forces.
@@ -206,22 +200,8 @@ impl Model {
             Vector3::zeros()
         };
         for b in 1..nb {
-            let body = &self.bodies[b];
-            let st = ws.bodies[b];
-            let rc = st.rot * v3(&body.mass_center);
-            let c = st.pos + rc;
-            let a_c = st.acc + st.alpha.cross(&rc) + st.omega.cross(&st.omega.cross(&rc));
-            let [ixx, iyy, izz, ixy, ixz, iyz] = body.inertia;
-            let i_b = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
-            let i_g = st.rot * i_b * st.rot.transpose();
-            let mut f = body.mass * (a_c - g);
-            let mut n = i_g * st.alpha + st.omega.cross(&(i_g * st.omega));
-            if b == ws.foot {
-                let fe = v3(&load.force);
-                f -= fe;
-                n -= (v3(&load.point) - c).cross(&fe) + v3(&load.torque);
-            }
-            let m = body.mass;
+            let BodyWrench { c, i_g, f, n } = self.body_wrench(ws, b, &g, load);
+            let m = self.bodies[b].mass;
             let c = c - aws.origin;
             let cx = cross(&c);
             let ia = &mut aws.ia[b];

@@ -9,6 +9,16 @@ use super::kinematics::v3;
 use super::{ExternalLoad, Model, Workspace, PELVIS_DOF};
 use nalgebra::{Matrix3, Vector3};
 
+/// What one body's motion asks of the rest (Newton-Euler): its mass centre and inertia in
+/// ground, and the force and the moment about the mass centre that give it its acceleration
+/// against gravity, the foot load taken off on the foot.
+pub(super) struct BodyWrench {
+    pub c: Vector3<f64>,
+    pub i_g: Matrix3<f64>,
+    pub f: Vector3<f64>,
+    pub n: Vector3<f64>,
+}
+
 impl Model {
     /// Name of the body the external foot load is applied to.
     pub fn foot_body(&self) -> usize {
@@ -18,31 +28,44 @@ impl Model {
             .unwrap_or(self.bodies.len() - 1)
     }
 
+    /// Body `b`'s [`BodyWrench`] after the kinematics (`g` the gravity vector); shared by
+    /// the inverse dynamics and the articulated-body bias so that both sum the same terms.
+    #[inline(always)]
+    pub(super) fn body_wrench(
+        &self,
+        ws: &Workspace,
+        b: usize,
+        g: &Vector3<f64>,
+        load: &ExternalLoad,
+    ) -> BodyWrench {
+        let body = &self.bodies[b];
+        let st = ws.bodies[b];
+        let rc = st.rot * v3(&body.mass_center);
+        let c = st.pos + rc;
+        let a_c = st.acc + st.alpha.cross(&rc) + st.omega.cross(&st.omega.cross(&rc));
+        let [ixx, iyy, izz, ixy, ixz, iyz] = body.inertia;
+        let i_b = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
+        let i_g = st.rot * i_b * st.rot.transpose();
+        let mut f = body.mass * (a_c - g);
+        let mut n = i_g * st.alpha + st.omega.cross(&(i_g * st.omega));
+        if b == ws.foot {
+            let fe = v3(&load.force);
+            f -= fe;
+            n -= (v3(&load.point) - c).cross(&fe) + v3(&load.torque);
+        }
+        BodyWrench { c, i_g, f, n }
+    }
+
     /// Generalized forces at the leg coordinates into `ws.tau` (after kinematics).
     pub fn inverse_dynamics(&self, ws: &mut Workspace, load: &ExternalLoad) {
         let g = v3(&self.gravity);
-        let foot = ws.foot;
         let nb = self.bodies.len();
         // Each body's subtree load accumulates as its children finish (children follow their
         // parent in the body list, so a reverse walk meets every child before its parent).
         ws.force.iter_mut().for_each(|f| *f = Vector3::zeros());
         ws.moment.iter_mut().for_each(|m| *m = Vector3::zeros());
         for b in (0..nb).rev() {
-            let body = &self.bodies[b];
-            let st = ws.bodies[b];
-            let rc = st.rot * v3(&body.mass_center);
-            let c = st.pos + rc;
-            let a_c = st.acc + st.alpha.cross(&rc) + st.omega.cross(&st.omega.cross(&rc));
-            let [ixx, iyy, izz, ixy, ixz, iyz] = body.inertia;
-            let i_b = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
-            let i_g = st.rot * i_b * st.rot.transpose();
-            let mut f = body.mass * (a_c - g);
-            let mut n = i_g * st.alpha + st.omega.cross(&(i_g * st.omega));
-            if b == foot {
-                let fe = v3(&load.force);
-                f -= fe;
-                n -= (v3(&load.point) - c).cross(&fe) + v3(&load.torque);
-            }
+            let BodyWrench { c, f, n, .. } = self.body_wrench(ws, b, &g, load);
             let o = ws.joints[b].origin;
             ws.force[b] += f;
             ws.moment[b] += n + (c - o).cross(&f);

@@ -68,13 +68,7 @@ impl Model {
         qdd_leg: &mut [f64],
     ) -> Result<(), ForwardError> {
         let nl = self.n_leg();
-        assert!(
-            pelvis_qdd.len() == PELVIS_DOF && tau.len() == nl && qdd_leg.len() == nl,
-            "forward_dynamics_by_mass_matrix: pelvis_qdd has 6 entries, tau and qdd_leg n_leg"
-        );
-        fws.qdd[..PELVIS_DOF].copy_from_slice(pelvis_qdd);
-        fws.qdd[PELVIS_DOF..].iter_mut().for_each(|a| *a = 0.0);
-        self.kinematics(ws, q, qd, &fws.qdd);
+        self.kinematics_at_rest_leg(ws, &mut fws.qdd, q, qd, pelvis_qdd, tau, qdd_leg);
         self.inverse_dynamics(ws, load);
         mass_matrix(self, ws, &mut fws.mass);
         let locked = |k: usize| fws.locked >> k & 1 == 1;
@@ -95,5 +89,32 @@ impl Model {
         }
         cholesky_solve(&fws.mass, nl, qdd_leg);
         Ok(())
+    }
+}
+
+impl Model {
+    /// The kinematics both forward-dynamics routes start from: the pelvis accelerating as
+    /// given, the leg coordinates at `qdd = 0` (what is left of their motion, the velocity
+    /// terms and the knee's q-dependent translation, is then in the bodies' accelerations).
+    /// `qdd` is the caller's scratch of every coordinate.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn kinematics_at_rest_leg(
+        &self,
+        ws: &mut Workspace,
+        qdd: &mut [f64],
+        q: &[f64],
+        qd: &[f64],
+        pelvis_qdd: &[f64],
+        tau: &[f64],
+        qdd_leg: &[f64],
+    ) {
+        let nl = self.n_leg();
+        assert!(
+            pelvis_qdd.len() == PELVIS_DOF && tau.len() == nl && qdd_leg.len() == nl,
+            "forward dynamics: pelvis_qdd has 6 entries, tau and qdd_leg n_leg"
+        );
+        qdd[..PELVIS_DOF].copy_from_slice(pelvis_qdd);
+        qdd[PELVIS_DOF..].iter_mut().for_each(|a| *a = 0.0);
+        self.kinematics(ws, q, qd, qdd);
     }
 }

@@ -22,6 +22,7 @@ import sys
 import numpy as np
 
 from myofmu_tools.pedal.clutch_motion import LEG, PELVIS
+from myofmu_tools.opensim.tools import sample_arguments
 from myofmu_tools.tables import write_csv
 
 
@@ -85,14 +86,10 @@ def accelerations(osim, model_file: str, row: dict) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    if argv in (["-h"], ["--help"]):
-        print(__doc__)
-        return 0
-    if len(argv) != 4:
-        print(__doc__, file=sys.stderr)
-        return 2
-    model_file, n, seed, out = argv[0], int(argv[1]), int(argv[2]), argv[3]
+    args = sample_arguments(argv, __doc__)
+    if isinstance(args, int):
+        return args
+    model_file, n, seed, out = args
     import opensim as osim
 
     osim.Logger.setLevelString("error")

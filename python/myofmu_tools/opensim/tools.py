@@ -17,6 +17,22 @@ from myofmu_tools.pedal import clutch_motion as cm
 TRUNK = ("ercspn", "intobl", "extobl")
 
 
+def sample_arguments(argv: list[str] | None, doc: str):
+    """`MODEL N SEED OUT` of a helper that writes N random states drawn with SEED to OUT,
+    as (model, n, seed, out); an exit code instead where there is nothing to run: 0 after
+    printing `doc` for --help, 2 after printing it on stderr for other arguments."""
+    import sys
+
+    argv = sys.argv[1:] if argv is None else argv
+    if argv in (["-h"], ["--help"]):
+        print(doc)
+        return 0
+    if len(argv) != 4:
+        print(doc, file=sys.stderr)
+        return 2
+    return argv[0], int(argv[1]), int(argv[2]), argv[3]
+
+
 def right_leg_muscles(model) -> list:
     """The right-leg muscles of an OpenSim model: names ending in ``_r``, trunk muscles left out."""
     muscles = model.getMuscles()

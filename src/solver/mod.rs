@@ -12,6 +12,8 @@
 //!   LPs), exact and allocation-free.
 //! - [`box_lsq`]: least squares in three boxed variables, exact by its faces (the
 //!   minimal-joint-torque foot force).
+//! - [`ode`]: the error-controlled Dormand-Prince 5(4) integrator of the forward simulation,
+//!   over one communication step, allocation-free.
 //!
 //! ```
 //! use myofmu::solver::{DualSolver, Problem, QuadraticCost, Settings, Status};
@@ -38,10 +40,12 @@ pub mod dual;
 pub mod generators;
 pub mod lp;
 pub mod minmax;
+pub mod ode;
 pub mod reference;
 pub mod settings;
 pub mod simplex;
 
 pub use cost::{PowerCost, QuadraticCost, SeparableCost};
 pub use dual::{Disk, DualSolver, Problem};
+pub use ode::{DormandPrince, OdeInfo, OdeSettings, OdeStatus, OdeSystem};
 pub use settings::{Settings, SolveInfo, Status};

@@ -9,6 +9,7 @@ mod solver_box_lsq;
 mod solver_disk;
 mod solver_lp;
 mod solver_minmax;
+mod solver_ode;
 mod solver_power;
 mod solver_qp;
 mod solver_stalled;

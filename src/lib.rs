@@ -11,6 +11,8 @@
 //!   Komura et al. 1999) as warm-started linear programs over the muscle force bounds.
 //! - [`analysis`]: static optimisation (several criteria, rigid or compliant tendon) and the
 //!   muscle forces' joint reactions.
+//! - [`forward`]: the muscle-driven leg as an ODE (state, held inputs, state derivative) for
+//!   forward simulation with [`solver::DormandPrince`]. No FMI here.
 //! - [`leg`]: the step pipeline (geometry, inverse dynamics, bounds, static optimisation,
 //!   capacity, fatigue) with explicit inputs, parameters, outputs and memory. No FMI here.
 //! - [`fmi`]: generic FMI 2.0 co-simulation glue (state machine, logging, FMU state, C entry points).
@@ -23,6 +25,7 @@ mod choices;
 pub mod fatigue;
 pub mod fmi;
 pub mod fmu;
+pub mod forward;
 pub mod leg;
 pub mod model;
 pub mod muscle;

@@ -115,6 +115,21 @@ impl Model {
         qdd_leg: &mut [f64],
     ) -> Result<(), ForwardError> {
         self.kinematics_at_rest_leg(ws, &mut aws.qdd, q, qd, pelvis_qdd, tau, qdd_leg);
+        self.forward_dynamics_after_kinematics(ws, aws, tau, load, qdd_leg)
+    }
+
+    /// [`Model::forward_dynamics`] with the kinematics of leg `qdd = 0` already in `ws`
+    /// ([`Model::kinematics`] with the pelvis's accelerations and 0 on the leg): for a caller
+    /// that needs them first (the muscle paths whose forces make `tau`), so that they are
+    /// computed once.
+    pub fn forward_dynamics_after_kinematics(
+        &self,
+        ws: &Workspace,
+        aws: &mut ForwardWorkspace,
+        tau: &[f64],
+        load: &ExternalLoad,
+        qdd_leg: &mut [f64],
+    ) -> Result<(), ForwardError> {
         self.articulated_bias(ws, aws, load);
         let nb = self.bodies.len();
         // Leaves to root: articulated inertias and bias forces.

@@ -7,6 +7,7 @@ myofmu_test_support::install_alloc_counter!();
 mod model_core;
 mod model_foot_contact;
 mod model_forward_dynamics;
+mod model_forward_leg;
 mod model_geometry;
 mod model_import_legacy;
 mod model_inverse_dynamics;

@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[2]
 # Spelled in two pieces so that a grep for the attribute does not find this file.
 PATH_ATTRIBUTE = "#" + "[path"
 MAX_FN_LINES = 150
-MODEL_AREAS = ["model", "muscle", "solver", "fatigue", "analysis", "capacity", "leg"]
+MODEL_AREAS = ["model", "muscle", "solver", "fatigue", "analysis", "capacity", "leg", "forward"]
 
 
 def rust_files(*dirs: str) -> list[Path]:

@@ -193,6 +193,8 @@ pub const UNITS: &[(&str, [i32; 4])] = &[
     ("rad/s2", [0, 0, -2, 1]),
     ("N", [1, 1, -2, 0]),
     ("N.m", [1, 2, -2, 0]),
+    ("N.m/rad", [1, 2, -2, -1]),
+    ("N.m.s/rad", [1, 2, -1, -1]),
     ("Pa", [1, -1, -2, 0]),
     ("1/s", [0, 0, -1, 0]),
     ("1", [0, 0, 0, 0]),
@@ -332,6 +334,14 @@ smallest level, then the least sum of squares among the forces within it, for un
 5 sum a^p (p = activation_exponent; with tendon 0 and p = 2 this is OpenSim's \
 StaticOptimization); 6 physiological: criterion 5 within the activations first-order \
 activation dynamics can reach from the previous step's within the step";
+
+pub const DYNAMICS_DESCRIPTION: &str = "What moves the leg: 0 inverse (the motion is the q, qd, qdd inputs or \
+the foot contact's; muscle forces by static optimisation); 1 forward (the leg's coordinates, speeds, \
+activations and, with tendon = 1, fiber lengths are states, integrated over each communication step \
+under the excitation.* inputs, gravity, the foot.* load and the pelvis of the q, qd, qdd inputs (its \
+acceleration held over the step); leg.q, leg.qd, leg.qdd and the muscle outputs are those of the \
+state at the end of the step; q.* and qd.* of the leg are its initial state, read until the first \
+step). Forward needs motion_input = 0, foot_load = 0 and no seat";
 
 pub const TENDON_DESCRIPTION: &str = "Tendon model: 0 rigid (force = activation x active fiber force at \
 full activation at the current fiber length and velocity; passive fiber force left out, as OpenSim's \

@@ -153,15 +153,15 @@ macro_rules! for_each_variable {
             /// Static-optimisation outputs.
             real_out Force(m) = st.outputs.force[m] => {
                 name(format!("muscle.{name}.force")).unit("N").bound(bounds::FORCE).deps(dep::ALL)
-                    .text(format!("Tendon force of {name} from static optimisation (N)"))
+                    .text(format!("Tendon force of {name} (N): from static optimisation, or of the simulated state under dynamics = 1"))
             }
             real_out Activation(m) = st.outputs.activation[m] => {
                 name(format!("muscle.{name}.activation")).unit("1").range(0.0, 1.0).deps(dep::ALL)
-                    .text(format!("Activation of {name} from static optimisation (0..1)"))
+                    .text(format!("Activation of {name} (0..1): from static optimisation, or the simulated state under dynamics = 1"))
             }
             real_out FiberLength(m) = st.outputs.fiber_length[m] => {
                 name(format!("muscle.{name}.fiber_length")).unit("m").bound(bounds::MUSCLE_LENGTH).min(0.0).deps(dep::ALL)
-                    .text(format!("Fiber length of {name} (m): rigid tendon at slack length (tendon 0) or in equilibrium with the solved force (tendon 1)"))
+                    .text(format!("Fiber length of {name} (m): rigid tendon at slack length (tendon 0) or in equilibrium with the solved force (tendon 1); under dynamics = 1 with tendon 1 the simulated state"))
             }
             real_out Fmax(m) = st.outputs.fmax[m] => {
                 name(format!("muscle.{name}.fmax")).unit("N").bound(bounds::FORCE).min(0.0).deps(dep::ALL)
@@ -171,7 +171,7 @@ macro_rules! for_each_variable {
         for (l, c) in (spec.coordinates[PELVIS_DOF..].iter().enumerate()) {
             real_out Reserve(l) = st.outputs.reserve[l] => {
                 name(format!("reserve.{}", c.name)).unit("N.m").bound(bounds::TORQUE).deps(dep::ALL)
-                    .text(format!("Reserve actuator torque at {} (N.m, 0 at a coordinate the model locks): what the muscles could not provide", c.name))
+                    .text(format!("Reserve actuator torque at {} (N.m, 0 at a coordinate the model locks): what the muscles could not provide; under dynamics = 1 the coordinate-limit force (limit_force.*)", c.name))
             }
         }
         {
@@ -383,19 +383,19 @@ macro_rules! for_each_variable {
         for (l, c) in (spec.coordinates[PELVIS_DOF..].iter().enumerate()) {
             real_out LegQ(l) = st.outputs.leg_q[l] => {
                 name(format!("leg.q.{}", c.name)).unit("rad").bound(bounds::LEG_ANGLE).deps(dep::POSTURE)
-                    .text(format!("Coordinate {} the step used (rad): the q input, or solved under motion_input = 1; a coordinate the model locks is held at its default value", c.name))
+                    .text(format!("Coordinate {} the step used (rad): the q input, or solved under motion_input = 1, or the simulated state under dynamics = 1; a coordinate the model locks is held at its default value", c.name))
             }
         }
         for (l, c) in (spec.coordinates[PELVIS_DOF..].iter().enumerate()) {
             real_out LegQd(l) = st.outputs.leg_qd[l] => {
                 name(format!("leg.qd.{}", c.name)).unit("rad/s").bound(bounds::ANGULAR_SPEED).deps(dep::POSTURE.with(dep::LEG_QD))
-                    .text(format!("Speed of {} the step used (rad/s): input, solved or estimated (derivatives = 1); 0 for a coordinate the model locks", c.name))
+                    .text(format!("Speed of {} the step used (rad/s): input, solved, estimated (derivatives = 1) or simulated (dynamics = 1); 0 for a coordinate the model locks", c.name))
             }
         }
         for (l, c) in (spec.coordinates[PELVIS_DOF..].iter().enumerate()) {
             real_out LegQdd(l) = st.outputs.leg_qdd[l] => {
-                name(format!("leg.qdd.{}", c.name)).unit("rad/s2").bound(bounds::ANGULAR_ACCELERATION).deps(dep::ALL.without(dep::FOOT))
-                    .text(format!("Acceleration of {} the step used (rad/s2): input, solved or estimated (derivatives = 1); 0 for a coordinate the model locks", c.name))
+                name(format!("leg.qdd.{}", c.name)).unit("rad/s2").bound(bounds::ANGULAR_ACCELERATION).deps(dep::ALL)
+                    .text(format!("Acceleration of {} the step used (rad/s2): input, solved or estimated (derivatives = 1), or under dynamics = 1 the forward dynamics' at the simulated state under the inputs; 0 for a coordinate the model locks", c.name))
             }
         }
         {
@@ -518,6 +518,45 @@ macro_rules! for_each_variable {
                     .text(format!("True when an LP of {outputs} was infeasible or failed this step (reported as 0, capacity.feasible false); false when solved or not asked for"))
             }
         }
+        {
+            /// The forward mode (Komura et al. 2000, paper 002): the leg moves under its muscles.
+            int_par Dynamics = st.params.dynamics => {
+                name("dynamics").range(0.0, 1.0).start(0.0).text(DYNAMICS_DESCRIPTION)
+            }
+            real_par ForwardTolerance = st.params.forward.tolerance => {
+                name("forward_tolerance").unit("1").range(1e-12, 1e-3).start(1e-9)
+                    .text("Relative and absolute error tolerance of the forward simulation's integrator per step (Dormand-Prince 5(4), error-controlled, ending exactly at each communication point); 1e-9 as OpenSim's Manager accuracy")
+            }
+            real_par LimitStiffness = st.params.forward.limit.stiffness => {
+                name("limit_force.stiffness").unit("N.m/rad").range(0.0, 1e6).start(0.0)
+                    .text("Stiffness of a coordinate-limit force at every free leg coordinate beyond its model range, OpenSim's CoordinateLimitForce law (N.m/rad; OpenSim's files give N.m/deg: 20 N.m/deg is 1146 N.m/rad); 0 (default): none, as the model defines none")
+            }
+            real_par LimitDamping = st.params.forward.limit.damping => {
+                name("limit_force.damping").unit("N.m.s/rad").range(0.0, 1e6).start(0.1 * 180.0 / std::f64::consts::PI)
+                    .text("Damping of the coordinate-limit force within its transition beyond each limit (N.m.s/rad; default 0.1 N.m.s/deg)")
+            }
+            real_par LimitTransition = st.params.forward.limit.transition => {
+                name("limit_force.transition").unit("rad").range(1e-6, 1.0).start(2.0_f64.to_radians())
+                    .text("Width beyond each range limit over which the limit force's stiffness rises smoothly to limit_force.stiffness (rad; default 2 degrees)")
+            }
+        }
+        for (m, name) in (spec.muscles.iter().enumerate()) {
+            /// Per muscle: its excitation in the forward mode.
+            real_in Excitation(m) = st.inputs.excitation[m] => {
+                name(format!("excitation.{name}")).unit("1").range(0.0, 1.0).start(0.01).class(dep::EXCITATION)
+                    .text(format!("Excitation of {name} under dynamics = 1, held over the communication step (below the muscle's minimum activation, 0.01, it acts as that); ignored under dynamics = 0"))
+            }
+        }
+        for (k, a) in (AXIS.iter().enumerate()) {
+            real_out FootPosition(k) = st.outputs.foot_position[k] => {
+                name(format!("foot.position.{a}")).unit("m").bound(bounds::POINT).deps(dep::POSTURE)
+                    .text(format!("Position of the foot point (task.foot_point on calcn) in ground, {a} component (m): what a pedal or a floor model needs back"))
+            }
+            real_out FootVelocity(k) = st.outputs.foot_velocity[k] => {
+                name(format!("foot.velocity.{a}")).unit("m/s").bound(bounds::LINEAR_SPEED).deps(dep::POSTURE.with(dep::LEG_QD))
+                    .text(format!("Velocity of the foot point in ground, {a} component (m/s)"))
+            }
+        }
         }
     };
 }
@@ -526,9 +565,9 @@ use crate::{
     bounds, default_foot_point, groups, muscle_groups, Causality, CoordSpec, Spec, Type,
     Variability, Variable, CAPACITY_BOUNDS_NOTE, CAPACITY_LP_FAMILIES, CAPACITY_LP_OUTPUTS,
     CAPACITY_MODE_DESCRIPTION, CRITERION_DESCRIPTION, DERIVATIVES_DESCRIPTION,
-    EXERTION_DESCRIPTION, FATIGUE_MODEL_DESCRIPTION, FOOT_LOAD_DESCRIPTION, MODEL_FILE_DESCRIPTION,
-    MOTION_INPUT_DESCRIPTION, PELVIS_DOF, POLYGON_DIRECTIONS, SEAT_DESCRIPTION, SEAT_POINT_R,
-    TENDON_DESCRIPTION, WARNING_STATUS_DESCRIPTION,
+    DYNAMICS_DESCRIPTION, EXERTION_DESCRIPTION, FATIGUE_MODEL_DESCRIPTION, FOOT_LOAD_DESCRIPTION,
+    MODEL_FILE_DESCRIPTION, MOTION_INPUT_DESCRIPTION, PELVIS_DOF, POLYGON_DIRECTIONS,
+    SEAT_DESCRIPTION, SEAT_POINT_R, TENDON_DESCRIPTION, WARNING_STATUS_DESCRIPTION,
 };
 
 /// Which inputs an output depends on (ModelStructure), as a set of input classes: each input
@@ -564,6 +603,9 @@ pub mod dep {
     /// The foot-contact target (`contact.*` inputs): everything the posture decides, since
     /// under motion_input = 1 the posture comes from them.
     pub const CONTACT: Deps = Deps(64);
+    /// The excitations (forward mode): no output depends on them directly, they drive the
+    /// activations' derivatives.
+    pub const EXCITATION: Deps = Deps(128);
     /// Under motion_input = 1 the leg posture follows the pelvis and the contact target.
     pub const POSTURE: Deps = LEG_Q.with(PELVIS).with(CONTACT);
     pub const ALL: Deps = POSTURE.with(LEG_QD).with(QDD).with(FOOT);

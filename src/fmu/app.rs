@@ -51,7 +51,7 @@ pub struct State {
 /// little-endian, f64 as IEEE bit patterns, so a round trip is bit for bit). The glue's
 /// envelope (`fmi::fmustate`) adds a CRC-32 over all of it; what decodes is validated here.
 const STATE_MAGIC: &[u8; 8] = b"MYOFMUST";
-const STATE_VERSION: u32 = 14;
+const STATE_VERSION: u32 = 15;
 
 impl State {
     /// The status of a result that merits a warning (the message is logged in any case).
@@ -512,6 +512,9 @@ impl Slave for LegApp {
             return Status::Error;
         }
         st.time = t + h;
+        // The simulated state moved: the outputs are those of the step's end, evaluated
+        // when read (or by the next step).
+        st.dirty |= st.params.dynamics == crate::leg::Dynamics::Forward;
         s
     }
 
@@ -520,15 +523,18 @@ impl Slave for LegApp {
     }
 
     fn get_real(&mut self, vr: &[u32], value: &mut [f64], log: &Logger) -> Status {
+        // Every reference checked before anything is evaluated: a bad one refuses the call.
+        let mut output = false;
         for &r in vr {
             let Some(v) = self.var(r, Type::Real, log) else {
                 return Status::Refused;
             };
-            if v.causality == Causality::Output && self.st.dirty {
-                let s = self.evaluate(log);
-                if s >= Status::Refused {
-                    return s;
-                }
+            output |= v.causality == Causality::Output;
+        }
+        if output && self.st.dirty {
+            let s = self.evaluate(log);
+            if s >= Status::Refused {
+                return Self::unreadable(s);
             }
         }
         for (&r, out) in vr.iter().zip(value) {
@@ -673,7 +679,7 @@ impl Slave for LegApp {
         if self.st.dirty {
             let s = self.evaluate(log);
             if s >= Status::Refused {
-                return s;
+                return Self::unreadable(s);
             }
         }
         for (&r, out) in vr.iter().zip(value) {
@@ -859,6 +865,16 @@ fn same_interface(ours: &[Variable], theirs: &[Variable]) -> Result<(), String> 
 }
 
 impl LegApp {
+    /// The status of an output read whose evaluation failed: an error, also where the
+    /// evaluation refused the inputs as set (as fmi2DoStep refuses them, changing nothing). A
+    /// master that reads an output gets no value, and FMI 2.0 says what follows fmi2Error.
+    fn unreadable(s: Status) -> Status {
+        match s {
+            Status::Refused => Status::Error,
+            s => s,
+        }
+    }
+
     /// A state must come from the model data this instance runs.
     fn same_model(&self, s: &State) -> Result<(), String> {
         if s.model_hash != self.st.model_hash {

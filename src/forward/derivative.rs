@@ -41,12 +41,19 @@ pub fn state_derivative(
         let (lmt, vmt) = (fws.ws.length[i], fws.ws.speed[i]);
         let a = x[acts.start + i];
         dx[acts.start + i] = th.activation_rate(a, inputs.excitation[i]);
+        // Fatigue leaves `k` of the active force: at a given activation, as a lower one.
+        let k = inputs.active_scale[i];
         fws.force[i] = match sys.tendon {
             TendonModel::Rigid => {
-                th.clamp_activation(a) * th.rigid_max_active_force(lmt, vmt)
+                k * th.clamp_activation(a) * th.rigid_max_active_force(lmt, vmt)
                     + th.rigid_passive_force(lmt)
             }
             TendonModel::Compliant => {
+                let a = if k == 1.0 {
+                    a
+                } else {
+                    k * th.clamp_activation(a)
+                };
                 let r = th.fiber_rate(a, x[fib.start + i], lmt);
                 dx[fib.start + i] = r.fiber_velocity;
                 r.tendon_force
@@ -58,6 +65,14 @@ pub fn state_derivative(
         *tau = (0..lay.n_muscles)
             .map(|i| fws.ws.moment_arm[i * nl + c] * fws.force[i])
             .sum();
+        let co = &m.coordinates[PELVIS_DOF + c];
+        fws.limit_tau[c] = if co.locked {
+            0.0
+        } else {
+            let (q, qd) = (fws.q[PELVIS_DOF + c], fws.qd[PELVIS_DOF + c]);
+            sys.limit.force(co.range[0], co.range[1], q, qd)
+        };
+        *tau += fws.limit_tau[c];
     }
     let res = m.forward_dynamics_after_kinematics(
         &fws.ws,

@@ -16,10 +16,14 @@
 //! rigid-tendon Thelen force at the path's length and speed, `a F_active(1) + F_passive`
 //! ([`Thelen::rigid_max_active_force`], as the static optimisation's, plus the passive fiber
 //! force the compliant equilibrium also carries). Locked coordinates are held at their
-//! default value, still.
+//! default value, still. Fatigue scales the active force (`Inputs::active_scale`, as it
+//! scales the static optimisation's active bounds), and an optional coordinate-limit force
+//! ([`LimitForce`], OpenSim's law) adds to the generalized forces.
 mod derivative;
+mod limit;
 
 pub use derivative::{initial_state, state_derivative, LegOde};
+pub use limit::LimitForce;
 
 use crate::model::{ExternalLoad, ForwardWorkspace, Model, Workspace, PELVIS_DOF};
 use crate::muscle::{TendonModel, Thelen};
@@ -98,12 +102,14 @@ impl PelvisMotion {
 }
 
 /// What the leg is driven by over a step, held: the excitations (model order), the pelvis
-/// motion, the foot load (force at a point fixed in ground, free torque).
+/// motion, the foot load (force at a point fixed in ground, free torque), and per muscle the
+/// scale of its active force (what fatigue leaves of it: 1 fresh).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Inputs {
     pub excitation: Vec<f64>,
     pub pelvis: PelvisMotion,
     pub load: ExternalLoad,
+    pub active_scale: Vec<f64>,
 }
 
 impl Inputs {
@@ -113,19 +119,32 @@ impl Inputs {
             excitation: vec![u; model.muscles.len()],
             pelvis: PelvisMotion::fixed(pelvis),
             load: ExternalLoad::default(),
+            active_scale: vec![1.0; model.muscles.len()],
         }
     }
 }
 
-/// The immutable part: the model, its muscles and the tendon choice.
+/// The immutable part: the model, its muscles, the tendon choice and the coordinate-limit
+/// force.
 #[derive(Clone, Copy, Debug)]
 pub struct MuscleDriven<'a> {
     pub model: &'a Model,
     pub muscles: &'a [Thelen],
     pub tendon: TendonModel,
+    pub limit: LimitForce,
 }
 
-impl MuscleDriven<'_> {
+impl<'a> MuscleDriven<'a> {
+    /// No coordinate-limit force.
+    pub fn new(model: &'a Model, muscles: &'a [Thelen], tendon: TendonModel) -> MuscleDriven<'a> {
+        MuscleDriven {
+            model,
+            muscles,
+            tendon,
+            limit: LimitForce::default(),
+        }
+    }
+
     pub fn layout(&self) -> StateLayout {
         StateLayout::new(self.model, self.tendon)
     }
@@ -142,8 +161,10 @@ pub struct ForwardLegWorkspace {
     pub q: Vec<f64>,
     pub qd: Vec<f64>,
     pub qdd: Vec<f64>,
-    /// Muscles' generalized forces on the leg coordinates (N m).
+    /// Generalized forces on the leg coordinates, the muscles' and the limit forces' (N m).
     pub tau: Vec<f64>,
+    /// Of which the coordinate-limit forces (N m).
+    pub limit_tau: Vec<f64>,
     /// Tendon force per muscle (N).
     pub force: Vec<f64>,
     pub(crate) qdd_leg: Vec<f64>,
@@ -159,6 +180,7 @@ impl ForwardLegWorkspace {
             qd: vec![0.0; nc],
             qdd: vec![0.0; nc],
             tau: vec![0.0; nl],
+            limit_tau: vec![0.0; nl],
             force: vec![0.0; nm],
             qdd_leg: vec![0.0; nl],
         }

@@ -8,6 +8,11 @@
 //!     ─► fatigue drive; on commit: the fatigue state advances over the step
 //! ```
 //!
+//! Under `Dynamics::Forward` the posture, speeds and accelerations come from the simulated
+//! state in the memory and its derivative under the excitations, and the muscle forces from
+//! its tendon forces (no static optimisation); a commit integrates the state over the step
+//! (`forward`).
+//!
 //! Pinocchio-style: the [`Model`] is immutable; a [`Leg`] holds it with every per-instance
 //! workspace preallocated, and what a caller keeps between calls is explicit: [`Inputs`],
 //! [`Params`] (fixed during a run), [`Outputs`] and [`Memory`] (what one step leaves to the
@@ -22,6 +27,7 @@
 
 mod capacity;
 pub mod derivatives;
+mod forward;
 mod motion;
 mod muscles;
 mod seat_pad;
@@ -43,6 +49,7 @@ use crate::solver::minmax::MinMaxWarm;
 use crate::solver::simplex::Basis;
 use crate::solver::Status as SolverStatus;
 pub use derivatives::{Derivatives, History};
+pub use forward::{Dynamics, ForwardMemory, ForwardParams};
 pub use seat_pad::pad_direction;
 
 /// What drives fatigue over a step.
@@ -99,6 +106,8 @@ pub struct Inputs {
     pub contact: ContactTarget,
     /// The pad under `FootLoad::Chosen`.
     pub pad: PadInputs,
+    /// Per muscle: its excitation under `Dynamics::Forward` (0..1, held over the step).
+    pub excitation: Vec<f64>,
 }
 
 /// `pad.demand` when the leg can press nothing on the pad but is asked to.
@@ -171,6 +180,8 @@ impl Default for Seat {
 /// Fixed during a run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Params {
+    pub dynamics: Dynamics,
+    pub forward: ForwardParams,
     pub motion_input: MotionInput,
     /// The point on the foot (calcn frame, m) the foot contact puts on its target, the pad
     /// acts at and the foot LPs push or accelerate.
@@ -254,6 +265,9 @@ pub struct Outputs {
     /// Fatigue: force capacity (1 fresh) and Giat pH per muscle.
     pub fatigue: Vec<f64>,
     pub ph: Vec<f64>,
+    /// The foot point (`Params::foot_point`) in ground and its velocity (m, m/s).
+    pub foot_position: [f64; 3],
+    pub foot_velocity: [f64; 3],
 }
 
 /// What a committed step leaves to the next: kept by the caller (the FMU state) so that a
@@ -290,6 +304,8 @@ pub struct Memory {
     /// held here, not taken from the outputs of whatever was evaluated last, so that an
     /// evaluation between two settings of the inputs leaves the report as it was.
     pub last: Flags,
+    /// The simulated state under `Dynamics::Forward`.
+    pub forward: ForwardMemory,
 }
 
 /// The outputs whose transitions are reported ([`Report`]).
@@ -337,6 +353,12 @@ pub enum StepError {
     Fatigue { time: f64, error: FatigueError },
     /// `MotionInput::FootContact` on a model without the coordinates or body it needs.
     FootContact { time: f64, reason: String },
+    /// The forward simulation's integrator did not reach the end of the step.
+    Forward {
+        time: f64,
+        h: f64,
+        status: crate::solver::OdeStatus,
+    },
     /// The inputs or parameters ask what the leg cannot do as asked ([`Leg::check`]);
     /// nothing was evaluated.
     Input { reason: String },
@@ -356,6 +378,11 @@ impl std::fmt::Display for StepError {
             ),
             StepError::Fatigue { time, error } => write!(f, "at time {time}: {error}"),
             StepError::FootContact { time, reason } => write!(f, "at time {time}: {reason}"),
+            StepError::Forward { time, h, status } => write!(
+                f,
+                "the forward simulation of the step from {time} to {} failed: integrator status {status:?} (a state the muscles cannot equilibrate, or forward_tolerance too tight for max steps)",
+                time + h
+            ),
             StepError::Input { reason } => f.write_str(reason),
         }
     }
@@ -426,6 +453,8 @@ pub struct Leg {
     /// The solvers hold the warm starts of the memory last committed or restored: the next
     /// evaluation need not copy them back (one evaluation per step, the usual case).
     warm_is_committed: bool,
+    /// The forward mode's muscles, workspace and integrators.
+    fwd: forward::ForwardPart,
 }
 
 impl Leg {
@@ -461,6 +490,7 @@ impl Leg {
             fatigue_scratch: vec![0.0; nm],
             // A fresh leg's solvers and a fresh memory hold no warm starts alike.
             warm_is_committed: true,
+            fwd: forward::ForwardPart::new(&model),
             fatigue,
             model,
         })
@@ -504,6 +534,12 @@ impl Leg {
             exertion: vec![0.0; self.model.n_leg()],
             contact: ContactTarget::default(),
             pad: PadInputs::default(),
+            excitation: self
+                .model
+                .thelen_models()
+                .iter()
+                .map(|m| m.minimum_activation)
+                .collect(),
         }
     }
 
@@ -512,6 +548,8 @@ impl Leg {
     pub fn params(&self) -> Params {
         let nm = self.model.muscles.len();
         Params {
+            dynamics: Dynamics::Inverse,
+            forward: ForwardParams::default(),
             motion_input: MotionInput::Joints,
             foot_point: crate::model::foot_contact::default_foot_point(&self.model),
             seat: Seat::default(),
@@ -576,6 +614,8 @@ impl Leg {
             capacity_failed: [false; crate::capacity::CAPACITY_LP_FAMILIES.len()],
             fatigue: vec![1.0; nm],
             ph: self.fatigue.ph().to_vec(),
+            foot_position: [0.0; 3],
+            foot_velocity: [0.0; 3],
         }
     }
 
@@ -598,6 +638,7 @@ impl Leg {
             contact_time: 0.0,
             contact_warm: false,
             last: Flags::FRESH,
+            forward: ForwardMemory::new(&self.model),
         }
     }
 
@@ -626,6 +667,10 @@ impl Leg {
         for (i, p) in params.three_compartment.iter().enumerate() {
             let _ = self.fatigue.set_three_compartment_params(i, *p);
         }
+        for (m, k) in self.strength_eff.iter_mut().enumerate() {
+            *k = params.strength[m] * params.group_strength[self.group[m]];
+        }
+        self.fwd.configure(&self.model, params, &self.strength_eff);
     }
 
     /// Forgets every warm start and rests the muscles.
@@ -702,6 +747,9 @@ impl Leg {
             || memory.contact_q.len() != nl
             || memory.contact_qd.len() != nl
             || memory.contact_qdd.len() != nl
+            || memory.forward.x.len() != ForwardMemory::new(&self.model).x.len()
+            || !(memory.forward.next_step.is_finite() && memory.forward.next_step >= 0.0)
+            || !memory.forward.x.iter().all(|x| x.is_finite())
         {
             return Err("memory does not fit this model".into());
         }
@@ -732,7 +780,12 @@ impl Leg {
             self.resume(memory);
         }
         self.warm_is_committed = false;
-        self.motion(time, inputs, params, memory, out, &mut report)?;
+        let forward = params.dynamics == Dynamics::Forward;
+        if forward {
+            self.forward_motion(time, inputs, params, memory, out);
+        } else {
+            self.motion(time, inputs, params, memory, out, &mut report)?;
+        }
         self.load = inputs.load;
         // The foot-contact solve leaves the kinematics of its solution in the workspace,
         // unless the speeds were then estimated.
@@ -751,6 +804,7 @@ impl Leg {
         }
         self.model.muscle_geometry(&mut self.ws, &self.q, &self.qd);
         self.model.inverse_dynamics(&mut self.ws, &self.load);
+        self.foot_point(params, out);
         // Fatigue of the current state: its capacity scales the active forces of this step.
         self.fatigue.capacity_into(&mut out.fatigue);
         out.ph.copy_from_slice(self.fatigue.ph());
@@ -765,7 +819,11 @@ impl Leg {
         ] {
             to.copy_from_slice(from);
         }
-        self.solve_muscles(time, params, memory, out, &mut report)?;
+        if forward {
+            self.forward_muscles(params, memory, out);
+        } else {
+            self.solve_muscles(time, params, memory, out, &mut report)?;
+        }
         let status = self.solve_capacity(inputs, params, out);
         self.fatigue_drive(inputs, params, memory, out);
         report.capacity_became_infeasible = memory.last.capacity_feasible && !status.feasible;
@@ -775,12 +833,27 @@ impl Leg {
         Ok(report)
     }
 
+    /// The foot point's position and velocity in ground (after the kinematics).
+    fn foot_point(&self, params: &Params, out: &mut Outputs) {
+        let foot = self.model.foot_body();
+        let b = &self.ws.bodies[foot];
+        let p = self
+            .model
+            .point_in_ground(&self.ws, foot, &params.foot_point);
+        let v = b.vel + b.omega.cross(&(p - b.pos));
+        out.foot_position = [p[0], p[1], p[2]];
+        out.foot_velocity = [v[0], v[1], v[2]];
+    }
+
     /// Whether `inputs` and `params` ask something this leg can do as asked, before an
     /// evaluation ([`Leg::evaluate`] refuses them with [`StepError::Input`]): a direction of
     /// length zero would drop the force it carries (the pad's normal push, the seat's
     /// support) without a word. The message names the input.
     pub fn check(&self, inputs: &Inputs, params: &Params) -> Result<(), String> {
         let zero = |v: &[f64; 3]| v.iter().all(|x| *x == 0.0);
+        if params.dynamics == Dynamics::Forward {
+            forward::check(params)?;
+        }
         let pad = &inputs.pad;
         if params.foot_load != FootLoad::Inputs && pad.normal_force > 0.0 && zero(&pad.normal) {
             return Err(format!(
@@ -828,6 +901,13 @@ impl Leg {
         out: &Outputs,
         memory: &mut Memory,
     ) -> Result<(), StepError> {
+        // The simulated state first: a failed integration leaves the rest as it was.
+        if params.dynamics == Dynamics::Forward {
+            let status = self.forward_step(time, h, inputs, params, out, memory);
+            if !status.is_solved() {
+                return Err(StepError::Forward { time, h, status });
+            }
+        }
         // The coordinates the step used: the pelvis from the inputs, the leg as evaluated.
         let nl = self.model.n_leg();
         self.q.copy_from_slice(&inputs.q);

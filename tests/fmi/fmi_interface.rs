@@ -139,9 +139,11 @@ fn interface_names_follow_the_model() {
     let model = 1;
     // capacity.failed.<family>.
     let failed = myofmu::capacity::CAPACITY_LP_FAMILIES.len();
+    // foot.position and foot.velocity.
+    let foot = 6;
     assert_eq!(
         outputs,
-        so + capacity + fatigue + motion + seat + pad + polygon + model + failed
+        so + capacity + fatigue + motion + seat + pad + polygon + model + failed + foot
     );
     for n in [
         "motion_input",

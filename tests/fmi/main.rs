@@ -11,6 +11,7 @@ mod fmi_compliant;
 mod fmi_dlopen;
 mod fmi_fatigue;
 mod fmi_foot_contact;
+mod fmi_forward;
 mod fmi_header;
 mod fmi_interface;
 mod fmi_model_file;

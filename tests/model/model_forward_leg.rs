@@ -35,11 +35,7 @@ impl Case {
         }
     }
     fn sys(&self, tendon: TendonModel) -> MuscleDriven<'_> {
-        MuscleDriven {
-            model: &self.model,
-            muscles: &self.muscles,
-            tendon,
-        }
+        MuscleDriven::new(&self.model, &self.muscles, tendon)
     }
     /// Mid-range posture, at rest.
     fn start(&self, tendon: TendonModel, fws: &mut ForwardLegWorkspace) -> Vec<f64> {

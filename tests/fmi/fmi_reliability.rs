@@ -337,23 +337,33 @@ fn a_pad_pressed_at_its_limit_takes_reserves_and_warns() {
 /// Finding 6.
 #[test]
 fn a_zero_direction_that_would_drop_a_force_is_refused_by_name() {
-    // The pad's normal: an output read and the step are refused naming it; a step that did
-    // not happen leaves the instance in the Error state, and the state before it goes on.
+    // The pad's normal: an output read and the step are refused naming it; a read or a step
+    // that did not happen leaves the instance in the Error state, and the state before it
+    // goes on.
     let f = pad_fmu("zero_pad");
     f.exit_init();
     let before = bits(&f.outputs());
     let mut s: fmi2FMUstate = std::ptr::null_mut();
     unsafe { assert_eq!(fmi2GetFMUstate(f.c, &mut s), OK) };
+    let names_it = |f: &Fmu| {
+        let m = last_message(f.env).unwrap().text;
+        assert!(
+            m.contains("pad.normal") && m.contains("pad.normal_force"),
+            "{m}"
+        );
+    };
     for a in ["x", "y", "z"] {
         f.set(&format!("pad.normal.{a}"), 0.0);
     }
     assert_eq!(f.get_real(&[vr("tau.hip_flexion_r")]).0, ERROR);
+    names_it(&f);
+    unsafe { assert_eq!(fmi2SetFMUstate(f.c, s), OK) };
+    assert_eq!(bits(&f.outputs()), before);
+    for a in ["x", "y", "z"] {
+        f.set(&format!("pad.normal.{a}"), 0.0);
+    }
     assert_eq!(f.do_step(0.0, H), ERROR);
-    let m = last_message(f.env).unwrap().text;
-    assert!(
-        m.contains("pad.normal") && m.contains("pad.normal_force"),
-        "{m}"
-    );
+    names_it(&f);
     unsafe { assert_eq!(fmi2SetFMUstate(f.c, s), OK) };
     assert_eq!(bits(&f.outputs()), before);
     assert_eq!(f.do_step(0.0, H), OK, "{:?}", f.messages());

@@ -4,7 +4,9 @@
 //! its coordinate lies in its range, widened by 1e-5 as OpenSim does). The moment arm about
 //! coordinate q is `-dL/dq`, the derivative taken with the active set fixed and including the
 //! motion of MovingPathPoints on their body: that is what OpenSim's MomentArmSolver returns
-//! for these models (no constraints couple the leg coordinates).
+//! for these models (no constraints couple the leg coordinates). Outside its coordinate's
+//! range a MovingPathPoint stays where the range ends, its derivative still the function's at
+//! the coordinate, as OpenSim 4.6 has it.
 use super::kinematics::v3;
 use super::workspace::MAX_LEG;
 use super::{Model, PathPoint, Workspace, PELVIS_DOF};
@@ -45,9 +47,14 @@ impl Model {
                         for (k, (c, f)) in location.iter().enumerate() {
                             match c {
                                 Some(c) => {
-                                    let e = f.eval(q[*c]);
-                                    s[k] = e.f;
-                                    ds[k] = (*c, e.df);
+                                    // OpenSim 4.6 (MovingPathPoint::getLocation) places the point at
+                                    // its coordinate clamped to the coordinate's range, but takes its
+                                    // derivative (getVelocity, getdPointdQ: the path's speed and
+                                    // generalized forces) at the coordinate itself; the two differ
+                                    // only outside the range.
+                                    let [lo, hi] = self.coordinates[*c].range;
+                                    s[k] = f.value(q[*c].clamp(lo, hi));
+                                    ds[k] = (*c, f.eval(q[*c]).df);
                                 }
                                 None => s[k] = f.value(0.0),
                             }

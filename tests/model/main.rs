@@ -8,6 +8,7 @@ mod model_core;
 mod model_foot_contact;
 mod model_forward_dynamics;
 mod model_forward_leg;
+mod model_forward_opensim;
 mod model_geometry;
 mod model_import_legacy;
 mod model_inverse_dynamics;

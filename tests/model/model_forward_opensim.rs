@@ -315,7 +315,8 @@ fn check(case: &str) {
                 "  {q:<13} worst {:.2e} ({:.3} of its tolerance; OpenSim {:.6}) at {}",
                 w.err, w.ratio, w.theirs, w.at
             );
-            if !(w.ratio <= 1.0) {
+            // A NaN error has an infinite ratio (`Worst::see`).
+            if w.ratio > 1.0 {
                 failed.push(format!(
                     "{}: {q} {:.2e} at {}",
                     start.describe(),

@@ -8,8 +8,12 @@
 //! communication step (the excitations held: a master's zero-order hold) and holds every grid
 //! point to the tolerances: q 1e-5 rad, qd 1e-4 rad/s, activations 1e-6, fiber lengths
 //! 1e-6 m, tendon forces max(0.1 %, 0.1 N). It starts from its own equilibrium fibers
-//! (`initial_state`) and, to tell the integrator from the equilibrium, again from OpenSim's
-//! initial fibers; both are held to the tolerances and both reported.
+//! (`initial_state`), again from OpenSim's initial fibers (to tell the integrator from the
+//! equilibrium), and once more with every interval started afresh from OpenSim's state (the
+//! local agreement); all three are held to the tolerances and reported, with our own
+//! convergence (a run at 1e-12). The kick passes the knee's range, where OpenSim clamps the
+//! coordinate of a MovingPathPoint's location (src/model/path.rs). Our run is written to
+//! target/tmp for `myofmu-plot-forward`.
 use crate::support::common::{self, Table};
 use myofmu::forward::{
     initial_state, state_derivative, ForwardLegWorkspace, Inputs, LegOde, MuscleDriven,

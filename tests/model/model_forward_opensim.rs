@@ -19,7 +19,8 @@ use myofmu::forward::{
     initial_state, state_derivative, ForwardLegWorkspace, Inputs, LegOde, MuscleDriven,
     PelvisMotion,
 };
-use myofmu::model::{ExternalLoad, Model, PELVIS_DOF};
+use myofmu::model::path::conditional_active;
+use myofmu::model::{ExternalLoad, Model, PathPoint, PELVIS_DOF};
 use myofmu::muscle::{TendonModel, Thelen};
 use myofmu::solver::{DormandPrince, OdeSettings, OdeStatus};
 
@@ -273,6 +274,32 @@ fn write_ours(leg: &Leg, t: &Table, run: &Run, case: &str) {
     std::fs::write(&path, out).unwrap();
 }
 
+/// The muscles whose ConditionalPathPoints switch on or off between two rows of OpenSim's run
+/// (where the tendon force of a compliant muscle jumps), and how often.
+fn switches(leg: &Leg, t: &Table) -> Vec<(String, usize)> {
+    let m = &leg.model;
+    let mut out = vec![];
+    for mu in &m.muscles {
+        let mut n = 0;
+        for p in &mu.path {
+            if let PathPoint::Conditional {
+                coordinate, range, ..
+            } = p
+            {
+                let c = format!("q_{}", m.coordinates[*coordinate].name);
+                let on: Vec<bool> = (0..t.rows.len())
+                    .map(|r| conditional_active(t.f(r, &c), *range))
+                    .collect();
+                n += on.windows(2).filter(|w| w[0] != w[1]).count();
+            }
+        }
+        if n > 0 {
+            out.push((mu.name.clone(), n));
+        }
+    }
+    out
+}
+
 /// The largest difference of two runs over all rows: q, fiber length (m), tendon force (N).
 fn spread(a: &Run, b: &Run, lay: myofmu::forward::StateLayout) -> (f64, f64, f64) {
     let max = |f: &dyn Fn(usize) -> f64| (0..a.x.len()).map(f).fold(0.0, f64::max);
@@ -300,6 +327,10 @@ fn check(case: &str) {
     let leg = Leg::new();
     let duration = t.f(t.rows.len() - 1, "time");
     let their_wall = t.f(t.rows.len() - 1, "wall");
+    eprintln!(
+        "{case}: conditional path points switch (muscle, times): {:?}",
+        switches(&leg, &t)
+    );
     let mut failed = vec![];
     let mut ours = None;
     for start in [Start::OurEquilibrium, Start::TheirFibers, Start::TheirState] {

@@ -49,7 +49,9 @@ use crate::solver::minmax::MinMaxWarm;
 use crate::solver::simplex::Basis;
 use crate::solver::Status as SolverStatus;
 pub use derivatives::{Derivatives, History};
-pub use forward::{Dynamics, ForwardMemory, ForwardParams};
+pub use forward::{
+    Dynamics, ForwardMemory, ForwardParams, DEFAULT_TOLERANCE as DEFAULT_FORWARD_TOLERANCE,
+};
 pub use seat_pad::pad_direction;
 
 /// What drives fatigue over a step.

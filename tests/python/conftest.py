@@ -12,6 +12,7 @@ FMUs:
                     $MYOFMU_LEFT_FMU.
   ``pedal_fmu``     the PythonFMU spring pedal (myofmu_tools.pedal.spring_slave), built into a temp folder;
   ``dynamic_pedal_fmu`` the pedal with its own dynamics (myofmu_tools.pedal.dynamic_slave).
+  ``contact_pedal_fmu`` the pedal that pushes back on a moving foot (myofmu_tools.pedal.contact_slave).
 Both Rust FMUs are copied into the session's temp folder first, so a later build does not
 change an FMU under a running test.
 
@@ -34,7 +35,8 @@ import pytest
 
 import myofmu_tools
 from myofmu_tools.pedal import clutch_motion as cm
-from myofmu_tools.pedal.build import build_dynamic_pedal_fmu, build_pedal_fmu
+from myofmu_tools.pedal.build import (build_contact_pedal_fmu, build_dynamic_pedal_fmu,
+                                     build_pedal_fmu)
 from myofmu_tools.paths import DEFAULT_FMU, LEFT_FMU, LEFT_MODEL, LEFT_TARGET, REFERENCE
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -137,6 +139,11 @@ def pedal_fmu(tmp_path_factory) -> Path:
 @pytest.fixture(scope="session")
 def dynamic_pedal_fmu(tmp_path_factory) -> Path:
     return build_dynamic_pedal_fmu(tmp_path_factory.mktemp("dynamic_pedal"))
+
+
+@pytest.fixture(scope="session")
+def contact_pedal_fmu(tmp_path_factory) -> Path:
+    return build_contact_pedal_fmu(tmp_path_factory.mktemp("contact_pedal"))
 
 
 @pytest.fixture(scope="session")

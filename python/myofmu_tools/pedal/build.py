@@ -1,12 +1,14 @@
 """Build the pedal FMUs with PythonFMU: the kinematic spring pedal (ClutchPedal.fmu, the slave
-myofmu_tools.pedal.spring_slave) and the pedal with its own dynamics (DynamicPedal.fmu, the slave
-myofmu_tools.pedal.dynamic_slave, which can get and set its FMU state).
+myofmu_tools.pedal.spring_slave), the pedal with its own dynamics (DynamicPedal.fmu, the slave
+myofmu_tools.pedal.dynamic_slave) and the pedal that pushes back on a moving foot
+(ContactPedal.fmu, myofmu_tools.pedal.contact_slave); the last two can get and set their FMU
+state.
 
     .venv/bin/myofmu-build-pedal [DEST_DIR]      (default: target/pedal_fmu)
 
 The FMU runs its Python code in the Python of the process that loads it (fmpy, libcosimpy),
 which must have numpy. Importable as ``build_pedal_fmu(dest) -> Path`` and
-``build_dynamic_pedal_fmu(dest) -> Path``.
+``build_dynamic_pedal_fmu(dest) -> Path``, ``build_contact_pedal_fmu(dest) -> Path``.
 """
 from __future__ import annotations
 
@@ -22,7 +24,7 @@ PACKAGE = HERE.parent
 # What the slave module needs of the package, packed into the FMU's resources (paths in the
 # package; the two __init__.py import nothing).
 PACKED = ("__init__.py", "pedal/__init__.py", "pedal/clutch_motion.py", "pedal/dynamics.py",
-          "pedal/slave_variables.py")
+          "pedal/contact.py", "pedal/slave_variables.py")
 
 
 def _build(slave: str, model: str, dest, **options) -> Path:
@@ -57,6 +59,12 @@ def build_dynamic_pedal_fmu(dest) -> Path:
     return _build("dynamic_slave.py", "DynamicPedal", dest, canGetAndSetFMUstate=True)
 
 
+def build_contact_pedal_fmu(dest) -> Path:
+    """Build ContactPedal.fmu (the pad pushing back on a moving foot: the forward mode's
+    partner, myofmu_tools.pedal.contact_slave) into ``dest``."""
+    return _build("contact_slave.py", "ContactPedal", dest, canGetAndSetFMUstate=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("dest", nargs="?", default=str(ROOT / "target" / "pedal_fmu"),
@@ -64,6 +72,7 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     print(build_pedal_fmu(a.dest))
     print(build_dynamic_pedal_fmu(a.dest))
+    print(build_contact_pedal_fmu(a.dest))
     return 0
 
 

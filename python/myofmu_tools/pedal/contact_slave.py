@@ -18,7 +18,12 @@ build.PACKED beside it (the contact law is :mod:`myofmu_tools.pedal.contact`).
            pedal.travel, pedal.speed, pedal.spring_force
            contact.normal_force, contact.tangent_force, contact.penetration, contact.touching
            energy.work, energy.stored, energy.damped, energy.stops, energy.contact_damped,
-           energy.friction      (J, from the start)
+           energy.friction      (J, from the start: the foot's work, the pad's, stops' and
+                                contact springs' energy, return-spring damping, stop losses,
+                                the contact's damping, the anchor's slides. While the
+                                tangential force is at the cap, the part of the spring force
+                                the cap withholds until the anchor slides is booked in
+                                contact_damped, which can then fall a little: the sum closes)
 
 Parameters: the pad's (mass, preload, stiffness, stiffness3, damping, travel, stop_stiffness,
 stop_damping: DynamicPedal's), where its face is at rest and how it travels (pad.x, pad.y,

@@ -14,14 +14,16 @@ to the pedal, the pedal's force at t_k (its pad state and the foot there: direct
 no algebraic loop since the leg's foot outputs are states) goes to the leg, then both step
 t_k -> t_k + h, the force held over the step.
 
-Scenarios (the clutch setup of :mod:`myofmu_tools.pedal.clutch_motion`: the pelvis fixed where
-the seat puts it, the pad at the rest point of the pedal path):
+Scenarios (the clutch setup of :mod:`myofmu_tools.pedal.clutch_motion` with the pelvis tilted
+forward, SETUP: the forward mode has no seat, and the seated press's hip flexion is more than
+the muscles can hold the thigh at; the pad at the rest point of the pedal path; subtalar and
+mtp locked, LOCKED, in both modes; docs/forward_dynamics.md, "Two-way coupling with a pedal"):
 
 settle  the right leg in the press's start posture, its foot on the pad, every excitation at
         a low tone (0.02), gravity: the relaxed leg sinks onto the spring pedal and comes to
         rest. Compliant tendons (``tendon = 1``): the relaxed leg is held by its passive
-        fibers and tendons, which is what the compliant model has as OpenSim has it (the
-        forward rigid tendon has the passive fibers too, but no tendon stretch).
+        fibers and tendons, the compliant model as OpenSim has it. A gripping pad (mu = 2)
+        and OpenSim's coordinate-limit force (SETTLE_PEDAL, SETTLE_LEG).
 press   the kinematic press (the inverse mode on the Python IK's joint angles,
         ``motion_input = 0``, no seat: the forward mode has none), with the foot load the
         pad exerts along that travel, gives activations a(t) (criterion 6, the static

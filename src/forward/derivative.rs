@@ -16,7 +16,7 @@ fn geometry(sys: &MuscleDriven, fws: &mut ForwardLegWorkspace, inputs: &Inputs, 
     m.hold_locked(&mut fws.q, &mut fws.qd, &mut fws.qdd, false);
     fws.qdd[..PELVIS_DOF].copy_from_slice(&inputs.pelvis.qdd);
     m.kinematics(&mut fws.ws, &fws.q, &fws.qd, &fws.qdd);
-    m.muscle_geometry(&mut fws.ws, &fws.q, &fws.qd);
+    m.muscle_paths(&mut fws.ws, &fws.q, &fws.qd);
 }
 
 /// `dx = f(t, x)` under `inputs` (held over the step; the pelvis moving as they say).

@@ -76,6 +76,12 @@ pub struct Workspace {
     pub(crate) pull_force: Vec<Vector3<f64>>,
     pub(crate) pull_moment: Vec<Vector3<f64>>,
     pub(crate) point_jac: Vec<[Vector3<f64>; MAX_LEG]>,
+    /// Scratch of `muscle_paths`: each active point's motion on its body (MovingPathPoints),
+    /// the bodies the muscle's active points lie on, and per body the pull (force, moment
+    /// about its origin) of a unit tension.
+    pub(crate) point_motion: Vec<[(usize, Vector3<f64>); 3]>,
+    pub(crate) pulled: Vec<usize>,
+    pub(crate) body_pull: Vec<(Vector3<f64>, Vector3<f64>)>,
     pub(crate) dldq: Vec<f64>,
     /// Scratch for inverse dynamics: force and moment (about the joint's M origin) each body's
     /// subtree needs.
@@ -116,6 +122,9 @@ impl Workspace {
             pull_force: vec![Vector3::zeros(); nm * nb],
             pull_moment: vec![Vector3::zeros(); nm * nb],
             point_jac: Vec::with_capacity(maxp),
+            point_motion: Vec::with_capacity(maxp),
+            pulled: Vec::with_capacity(maxp),
+            body_pull: vec![(Vector3::zeros(), Vector3::zeros()); nb],
             dldq: vec![0.0; nl],
             force: vec![Vector3::zeros(); nb],
             moment: vec![Vector3::zeros(); nb],

@@ -48,3 +48,70 @@ fn subject01_right_leg_matches_opensim_at_generated_postures() {
     assert!(l < TOL, "length error {l}");
     assert!(r < TOL, "moment arm error {r}");
 }
+
+/// `Model::muscle_paths` (the forward simulation's route: pulls gathered per body, no
+/// per-point Jacobians) against `Model::muscle_geometry` at random states of both right legs
+/// (coordinates across and a little beyond their ranges, so conditional points switch;
+/// speeds to 5 rad/s; the pelvis anywhere and moving): lengths bit-identical, moment arms
+/// within 1e-12 of the muscle's largest (or of 1 mm), speeds within 1e-12 of `Σ |r qd|` (or of
+/// 1 mm at 5 rad/s).
+#[test]
+fn muscle_paths_agree_with_muscle_geometry() {
+    use myofmu::model::Workspace;
+    use myofmu_test_support::testgen::Rng;
+    for json in ["gait2392_r.json", "subject01_r.json"] {
+        let model = Model::load(&common::data(json)).unwrap();
+        let (nc, nl, nm) = (model.n_coordinates(), model.n_leg(), model.muscles.len());
+        let (mut a, mut b) = (Workspace::new(&model), Workspace::new(&model));
+        let mut rng = Rng::new(32);
+        let (mut worst_r, mut worst_v, mut worst_abs) = (0.0f64, 0.0f64, 0.0f64);
+        for _ in 0..2000 {
+            let mut q = vec![0.0; nc];
+            let mut qd = vec![0.0; nc];
+            for (k, c) in model.coordinates.iter().enumerate() {
+                let w = c.range[1] - c.range[0];
+                q[k] = if k < 6 {
+                    rng.range(-1.0, 1.0)
+                } else {
+                    rng.range(c.range[0] - 0.1 * w, c.range[1] + 0.1 * w)
+                };
+                qd[k] = rng.range(-5.0, 5.0);
+            }
+            let qdd = vec![0.0; nc];
+            model.kinematics(&mut a, &q, &qd, &qdd);
+            model.kinematics(&mut b, &q, &qd, &qdd);
+            model.muscle_geometry(&mut a, &q, &qd);
+            model.muscle_paths(&mut b, &q, &qd);
+            for i in 0..nm {
+                assert_eq!(
+                    a.length[i].to_bits(),
+                    b.length[i].to_bits(),
+                    "{json} muscle {i}"
+                );
+                let ra = &a.moment_arm[i * nl..(i + 1) * nl];
+                let rb = &b.moment_arm[i * nl..(i + 1) * nl];
+                let scale = ra.iter().fold(0.0f64, |m, r| m.max(r.abs()));
+                let dr = ra
+                    .iter()
+                    .zip(rb)
+                    .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+                let vscale: f64 = ra.iter().zip(&qd[6..]).map(|(r, v)| (r * v).abs()).sum();
+                worst_abs = worst_abs.max(dr);
+                // Relative to the muscle's largest moment arm, 1 mm at least: a muscle whose
+                // arms are all near zero (bifemsh at full flexion: 3 µm) has noise of 1e-16 m
+                // on both routes.
+                worst_r = worst_r.max(dr / scale.max(1e-3));
+                worst_v = worst_v.max((a.speed[i] - b.speed[i]).abs() / vscale.max(5e-3));
+            }
+        }
+        eprintln!(
+            "{json}: muscle_paths against muscle_geometry: moment arms within {worst_r:.1e} of \
+             the muscle's largest (1 mm at least), {worst_abs:.1e} m; speeds within \
+             {worst_v:.1e} of Σ|r qd|"
+        );
+        assert!(
+            worst_r < 1e-12 && worst_v < 1e-12,
+            "{json}: {worst_r:e} {worst_v:e}"
+        );
+    }
+}

@@ -6,7 +6,7 @@ use crate::muscle::TendonModel;
 use crate::solver::OdeSystem;
 
 /// Kinematics of the state (pelvis from `inputs` at `t`, leg from `x`, locked coordinates
-/// held) at leg `qdd = 0`, and the muscle paths.
+/// held) at leg `qdd = 0`, and the muscle paths (lengths, speeds and pulls: no moment arms).
 fn geometry(sys: &MuscleDriven, fws: &mut ForwardLegWorkspace, inputs: &Inputs, t: f64, x: &[f64]) {
     let (m, lay) = (sys.model, sys.layout());
     inputs.pelvis.at(t, &mut fws.q, &mut fws.qd, &mut fws.qdd);
@@ -16,7 +16,7 @@ fn geometry(sys: &MuscleDriven, fws: &mut ForwardLegWorkspace, inputs: &Inputs, 
     m.hold_locked(&mut fws.q, &mut fws.qd, &mut fws.qdd, false);
     fws.qdd[..PELVIS_DOF].copy_from_slice(&inputs.pelvis.qdd);
     m.kinematics(&mut fws.ws, &fws.q, &fws.qd, &fws.qdd);
-    m.muscle_paths(&mut fws.ws, &fws.q, &fws.qd);
+    m.muscle_path_pulls(&mut fws.ws, &fws.q, &fws.qd);
 }
 
 /// `dx = f(t, x)` under `inputs` (held over the step; the pelvis moving as they say).
@@ -54,11 +54,7 @@ pub fn state_derivative(
         };
     }
     let nl = lay.n_leg;
-    for (c, tau) in fws.tau.iter_mut().enumerate() {
-        *tau = (0..lay.n_muscles)
-            .map(|i| fws.ws.moment_arm[i * nl + c] * fws.force[i])
-            .sum();
-    }
+    m.muscle_generalized_forces(&mut fws.ws, &fws.force, &mut fws.tau);
     let res = m.forward_dynamics_after_kinematics(
         &fws.ws,
         &mut fws.aws,

@@ -11,7 +11,9 @@
 //! Derivative `(qd_leg, qdd_leg, da/dt, dl_ce/dt)`: the accelerations by
 //! [`Model::forward_dynamics_after_kinematics`] under the muscles' generalized forces
 //! `tau_c = Σ_i r_ic F_i` (tendon force times moment arm `r = -dL/dq`, the sign of the
-//! inverse dynamics and static optimisation: `ID(q, qd, qdd) = Σ r F`), the activation rates
+//! inverse dynamics and static optimisation: `ID(q, qd, qdd) = Σ r F`; summed from the
+//! muscles' pulls on the bodies, [`Model::muscle_generalized_forces`], without forming the
+//! moment arms), the activation rates
 //! and fiber velocities of [`crate::muscle::derivatives`]. A rigid tendon's force is the
 //! rigid-tendon Thelen force at the path's length and speed, `a F_active(1) + F_passive`
 //! ([`Thelen::rigid_max_active_force`], as the static optimisation's, plus the passive fiber
@@ -132,7 +134,11 @@ impl MuscleDriven<'_> {
 }
 
 /// Preallocated scratch of [`state_derivative`], one per instance; after a call it holds
-/// that state's kinematics, muscle geometry, forces and accelerations.
+/// that state's kinematics, muscle lengths and speeds (`ws.length`, `ws.speed`), forces and
+/// accelerations. Not the moment arms nor the joint-reaction pulls: the derivative sums
+/// `Σ r F` without forming them ([`Model::muscle_generalized_forces`]); whoever needs them
+/// at that state calls [`Model::muscle_geometry`]`(&mut fws.ws, &fws.q, &fws.qd)` after it
+/// (the kinematics are in place).
 #[derive(Clone, Debug)]
 pub struct ForwardLegWorkspace {
     pub ws: Workspace,

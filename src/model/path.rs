@@ -7,7 +7,7 @@
 //! for these models (no constraints couple the leg coordinates).
 use super::kinematics::v3;
 use super::workspace::MAX_LEG;
-use super::{Model, PathPoint, Workspace, PELVIS_DOF};
+use super::{Model, Muscle, PathPoint, Workspace, PELVIS_DOF};
 use nalgebra::Vector3;
 
 /// Slack allowed at ConditionalPathPoint range ends (OpenSim's `isActive`).
@@ -158,69 +158,81 @@ fn active_point(
     Some((body, b.pos + b.rot * local, motion))
 }
 
+/// One muscle's path at the current kinematics: its length, the part of its lengthening speed
+/// the bodies' rigid motion gives (`-Σ_p g_p · v_p`), and the moment arms its
+/// MovingPathPoints' motion on their bodies gives (`Σ_p g_p · dp/dq_c` over those); leaves in
+/// `ws.pulled` the bodies its points lie on (the pelvis left out: its coordinates move every
+/// point rigidly) and in `ws.body_pull` their unit-tension pulls, force and moment about each
+/// body's origin. `g_p = u_p - u_(p-1)`, the unit vectors of the segments after and before
+/// point `p` (zero past the ends and for a zero-length segment).
+fn gather_pulls(ws: &mut Workspace, muscle: &Muscle, q: &[f64]) -> (f64, f64, [f64; MAX_LEG]) {
+    ws.points.clear();
+    ws.point_body.clear();
+    ws.point_motion.clear();
+    for pp in &muscle.path {
+        if let Some((body, p, motion)) = active_point(ws, pp, q) {
+            ws.points.push(p);
+            ws.point_body.push(body);
+            ws.point_motion.push(motion);
+        }
+    }
+    ws.pulled.clear();
+    let np = ws.points.len();
+    let mut moving = [0.0; MAX_LEG];
+    let (mut length, mut rigid_speed) = (0.0, 0.0);
+    let mut u_before = Vector3::zeros();
+    for s in 0..np {
+        let u = if s + 1 < np {
+            let seg = ws.points[s + 1] - ws.points[s];
+            let l = seg.norm();
+            length += l;
+            if l > 0.0 {
+                seg / l
+            } else {
+                Vector3::zeros()
+            }
+        } else {
+            Vector3::zeros()
+        };
+        let g = u - u_before;
+        u_before = u;
+        for &(c, d) in &ws.point_motion[s] {
+            if c != usize::MAX {
+                moving[c] += g.dot(&d);
+            }
+        }
+        let b = ws.point_body[s];
+        let st = &ws.bodies[b];
+        let arm = ws.points[s] - st.pos;
+        rigid_speed -= g.dot(&(st.vel + st.omega.cross(&arm)));
+        if b > 0 {
+            if !ws.pulled.contains(&b) {
+                ws.body_pull[b] = (Vector3::zeros(), Vector3::zeros());
+                ws.pulled.push(b);
+            }
+            ws.body_pull[b].0 += g;
+            ws.body_pull[b].1 += arm.cross(&g);
+        }
+    }
+    (length, rigid_speed, moving)
+}
+
 impl Model {
     /// Lengths, speeds and moment arms of every muscle, as [`Model::muscle_geometry`] but
     /// without the per-point Jacobians and the joint-reaction pulls (after
-    /// [`Model::kinematics`]): what the forward simulation's state derivative needs, at a
-    /// fraction of the cost. Same mathematics, `r = -dL/dq` with the active set fixed and the
-    /// MovingPathPoints' motion on their bodies, summed another way: the unit tension pulls
-    /// each active point along `g_p = u_p - u_(p-1)` (the unit vectors of the segments after
-    /// and before it), so `r_c = Σ_p g_p · dp/dq_c`; the pulls are gathered per body as a
-    /// force and a moment about the body's origin, and each gathered pull goes once up the
-    /// chain through the joints above it (`v_k · F + w_k · M_o`). The lengths are bit-identical
-    /// to `muscle_geometry`'s (the same sums); moment arms and speeds agree to rounding
-    /// (tests/model/model_geometry.rs: within 1e-13 of each muscle's largest moment arm).
-    /// `ws`'s joint-reaction pulls are left as they were.
+    /// [`Model::kinematics`]). Same mathematics, `r = -dL/dq` with the active set fixed and
+    /// the MovingPathPoints' motion on their bodies, summed another way: the unit tension
+    /// pulls each active point along `g_p = u_p - u_(p-1)` (the unit vectors of the segments
+    /// after and before it), so `r_c = Σ_p g_p · dp/dq_c`; the pulls are gathered per body as
+    /// a force and a moment about the body's origin, and each gathered pull goes once up the
+    /// chain through the joints above it (`v_k · F + w_k · M_o`). The lengths are
+    /// bit-identical to `muscle_geometry`'s (the same sums); moment arms and speeds agree to
+    /// rounding (tests/model/model_geometry.rs). `ws`'s joint-reaction pulls are left as
+    /// they were.
     pub fn muscle_paths(&self, ws: &mut Workspace, q: &[f64], qd: &[f64]) {
         let nl = self.n_leg();
         for (mi, muscle) in self.muscles.iter().enumerate() {
-            ws.points.clear();
-            ws.point_body.clear();
-            ws.point_motion.clear();
-            for pp in &muscle.path {
-                if let Some((body, p, motion)) = active_point(ws, pp, q) {
-                    ws.points.push(p);
-                    ws.point_body.push(body);
-                    ws.point_motion.push(motion);
-                }
-            }
-            let np = ws.points.len();
-            let mut r = [0.0; MAX_LEG];
-            ws.pulled.clear();
-            let mut length = 0.0;
-            let mut u_before = Vector3::zeros();
-            for s in 0..np {
-                let u = if s + 1 < np {
-                    let seg = ws.points[s + 1] - ws.points[s];
-                    let l = seg.norm();
-                    length += l;
-                    if l > 0.0 {
-                        seg / l
-                    } else {
-                        Vector3::zeros()
-                    }
-                } else {
-                    Vector3::zeros()
-                };
-                let g = u - u_before;
-                u_before = u;
-                for &(c, d) in &ws.point_motion[s] {
-                    if c != usize::MAX {
-                        r[c] += g.dot(&d);
-                    }
-                }
-                // The pelvis's coordinates move every point rigidly: no pull through them.
-                let b = ws.point_body[s];
-                if b > 0 {
-                    if !ws.pulled.contains(&b) {
-                        ws.body_pull[b] = (Vector3::zeros(), Vector3::zeros());
-                        ws.pulled.push(b);
-                    }
-                    let arm = ws.points[s] - ws.bodies[b].pos;
-                    ws.body_pull[b].0 += g;
-                    ws.body_pull[b].1 += arm.cross(&g);
-                }
-            }
+            let (length, _, mut r) = gather_pulls(ws, muscle, q);
             for &b in &ws.pulled {
                 let (f, m) = ws.body_pull[b];
                 let at = ws.bodies[b].pos;
@@ -242,6 +254,74 @@ impl Model {
                 .map(|(r, v)| r * v)
                 .sum::<f64>();
             ws.moment_arm[mi * nl..(mi + 1) * nl].copy_from_slice(&r[..nl]);
+        }
+    }
+
+    /// Lengths and speeds of every muscle and its unit-tension pulls on the bodies, for
+    /// [`Model::muscle_generalized_forces`] (after [`Model::kinematics`]): the forward
+    /// simulation's route, which never forms a moment arm. The speed is the points' motion
+    /// along the path, `-Σ_p g_p · v_p` (the bodies' velocities and the MovingPathPoints'
+    /// motion on them), the same `dL/dt` as `Σ_c (dL/dq_c) qd_c`. Moment arms and the
+    /// joint-reaction pulls are left as they were.
+    pub fn muscle_path_pulls(&self, ws: &mut Workspace, q: &[f64], qd: &[f64]) {
+        let nl = self.n_leg();
+        let mut at = 0;
+        for (mi, muscle) in self.muscles.iter().enumerate() {
+            let (length, rigid_speed, moving) = gather_pulls(ws, muscle, q);
+            let moving_speed: f64 = moving[..nl]
+                .iter()
+                .zip(&qd[PELVIS_DOF..])
+                .map(|(r, v)| r * v)
+                .sum();
+            ws.length[mi] = length;
+            ws.speed[mi] = rigid_speed - moving_speed;
+            ws.moving_arm[mi * nl..(mi + 1) * nl].copy_from_slice(&moving[..nl]);
+            ws.pull_start[mi] = at;
+            for &b in &ws.pulled {
+                ws.pulls[at] = (b, ws.body_pull[b].0, ws.body_pull[b].1);
+                at += 1;
+            }
+        }
+        ws.pull_start[self.muscles.len()] = at;
+    }
+
+    /// The muscles' generalized forces on the leg coordinates, `tau_c = Σ_i r_ic F_i` for the
+    /// tendon forces `tension` (one per muscle), from the pulls of
+    /// [`Model::muscle_path_pulls`] without forming the moment arms: every muscle's pulls,
+    /// scaled by its tension, are summed per body, the sums go from the leaves to the pelvis
+    /// (each subtree's force and moment about its joint's origin), and each joint takes
+    /// `v_k · F + w_k · M` of its subtree. Equal to `Σ_i r_ic F_i` with `muscle_geometry`'s
+    /// moment arms to rounding (tests/model/model_geometry.rs).
+    pub fn muscle_generalized_forces(&self, ws: &mut Workspace, tension: &[f64], tau: &mut [f64]) {
+        let (nl, nb) = (self.n_leg(), self.bodies.len());
+        assert!(tension.len() == self.muscles.len() && tau.len() == nl);
+        tau.iter_mut().for_each(|t| *t = 0.0);
+        ws.body_pull
+            .iter_mut()
+            .for_each(|p| *p = (Vector3::zeros(), Vector3::zeros()));
+        for (mi, &f) in tension.iter().enumerate() {
+            for (t, r) in tau.iter_mut().zip(&ws.moving_arm[mi * nl..(mi + 1) * nl]) {
+                *t += r * f;
+            }
+            for &(b, pf, pm) in &ws.pulls[ws.pull_start[mi]..ws.pull_start[mi + 1]] {
+                ws.body_pull[b].0 += f * pf;
+                ws.body_pull[b].1 += f * pm;
+            }
+        }
+        // A parent always precedes its child: from the leaves to the pelvis.
+        for b in (1..nb).rev() {
+            let (f, m) = ws.body_pull[b];
+            let at = ws.bodies[b].pos;
+            let js = &ws.joints[b];
+            let mo = m + (at - js.origin).cross(&f);
+            for k in 0..js.n {
+                tau[js.coord[k] - PELVIS_DOF] += js.v[k].dot(&f) + js.w[k].dot(&mo);
+            }
+            if let Some(p) = self.joints[b].parent.filter(|&p| p > 0) {
+                let to = ws.bodies[p].pos;
+                ws.body_pull[p].0 += f;
+                ws.body_pull[p].1 += m + (at - to).cross(&f);
+            }
         }
     }
 }

@@ -82,6 +82,13 @@ pub struct Workspace {
     pub(crate) point_motion: Vec<[(usize, Vector3<f64>); 3]>,
     pub(crate) pulled: Vec<usize>,
     pub(crate) body_pull: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// `muscle_path_pulls`' record for `muscle_generalized_forces`: per muscle its pulls
+    /// (body, force, moment about the body's origin, per newton) at
+    /// `pulls[pull_start[i]..pull_start[i + 1]]`, and the moment arms of its
+    /// MovingPathPoints' motion on their bodies (`i * n_leg + c`).
+    pub(crate) pulls: Vec<(usize, Vector3<f64>, Vector3<f64>)>,
+    pub(crate) pull_start: Vec<usize>,
+    pub(crate) moving_arm: Vec<f64>,
     pub(crate) dldq: Vec<f64>,
     /// Scratch for inverse dynamics: force and moment (about the joint's M origin) each body's
     /// subtree needs.
@@ -125,6 +132,12 @@ impl Workspace {
             point_motion: Vec::with_capacity(maxp),
             pulled: Vec::with_capacity(maxp),
             body_pull: vec![(Vector3::zeros(), Vector3::zeros()); nb],
+            pulls: vec![
+                (0, Vector3::zeros(), Vector3::zeros());
+                model.muscles.iter().map(|m| m.path.len()).sum()
+            ],
+            pull_start: vec![0; nm + 1],
+            moving_arm: vec![0.0; nm * nl],
             dldq: vec![0.0; nl],
             force: vec![Vector3::zeros(); nb],
             moment: vec![Vector3::zeros(); nb],

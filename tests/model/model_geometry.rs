@@ -115,3 +115,84 @@ fn muscle_paths_agree_with_muscle_geometry() {
         );
     }
 }
+
+/// The forward simulation's route, `Model::muscle_path_pulls` then
+/// `Model::muscle_generalized_forces` (no moment arm formed), against `muscle_geometry`'s
+/// lengths, speeds and `Σ_i r_i F_i` at random states (as above, the pelvis moving) and random
+/// tendon forces up to 3000 N: lengths bit-identical, speeds within 1e-12 of `Σ |r qd|` (or of
+/// 1 mm at 5 rad/s), generalized forces within 1e-12 of `Σ_i |r_i F_i|` (or of 1 N m); and
+/// each muscle's moment arms, the generalized force of a unit tension on it alone, within
+/// 1e-12 of its largest (or of 1 mm).
+#[test]
+fn generalized_forces_from_pulls_agree_with_moment_arms() {
+    use myofmu::model::Workspace;
+    use myofmu_test_support::testgen::Rng;
+    for json in ["gait2392_r.json", "subject01_r.json"] {
+        let model = Model::load(&common::data(json)).unwrap();
+        let (nc, nl, nm) = (model.n_coordinates(), model.n_leg(), model.muscles.len());
+        let (mut a, mut b) = (Workspace::new(&model), Workspace::new(&model));
+        let mut rng = Rng::new(3232);
+        let (mut worst_v, mut worst_t, mut worst_r) = (0.0f64, 0.0f64, 0.0f64);
+        let mut tau = vec![0.0; nl];
+        let mut unit = vec![0.0; nm];
+        for n in 0..1000 {
+            let mut q = vec![0.0; nc];
+            let mut qd = vec![0.0; nc];
+            for (k, c) in model.coordinates.iter().enumerate() {
+                let w = c.range[1] - c.range[0];
+                q[k] = if k < 6 {
+                    rng.range(-1.0, 1.0)
+                } else {
+                    rng.range(c.range[0] - 0.1 * w, c.range[1] + 0.1 * w)
+                };
+                qd[k] = rng.range(-5.0, 5.0);
+            }
+            let qdd = vec![0.0; nc];
+            model.kinematics(&mut a, &q, &qd, &qdd);
+            model.kinematics(&mut b, &q, &qd, &qdd);
+            model.muscle_geometry(&mut a, &q, &qd);
+            model.muscle_path_pulls(&mut b, &q, &qd);
+            for i in 0..nm {
+                assert_eq!(
+                    a.length[i].to_bits(),
+                    b.length[i].to_bits(),
+                    "{json} muscle {i}"
+                );
+                let vscale: f64 = (0..nl)
+                    .map(|c| (a.moment_arm(i, c) * qd[6 + c]).abs())
+                    .sum();
+                worst_v = worst_v.max((a.speed[i] - b.speed[i]).abs() / vscale.max(5e-3));
+            }
+            let force: Vec<f64> = (0..nm).map(|_| rng.range(0.0, 3000.0)).collect();
+            model.muscle_generalized_forces(&mut b, &force, &mut tau);
+            for c in 0..nl {
+                let want: f64 = (0..nm).map(|i| a.moment_arm(i, c) * force[i]).sum();
+                let scale: f64 = (0..nm).map(|i| (a.moment_arm(i, c) * force[i]).abs()).sum();
+                worst_t = worst_t.max((tau[c] - want).abs() / scale.max(1.0));
+            }
+            if n % 10 == 0 {
+                for i in 0..nm {
+                    unit.iter_mut().for_each(|u| *u = 0.0);
+                    unit[i] = 1.0;
+                    model.muscle_generalized_forces(&mut b, &unit, &mut tau);
+                    let r = &a.moment_arm[i * nl..(i + 1) * nl];
+                    let scale = r.iter().fold(0.0f64, |m, r| m.max(r.abs()));
+                    let d = r
+                        .iter()
+                        .zip(&tau)
+                        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+                    worst_r = worst_r.max(d / scale.max(1e-3));
+                }
+            }
+        }
+        eprintln!(
+            "{json}: pulls against muscle_geometry: speeds within {worst_v:.1e} of Σ|r qd|, \
+             Σ r F within {worst_t:.1e} of Σ|r F|, moment arms within {worst_r:.1e} of the \
+             muscle's largest"
+        );
+        assert!(
+            worst_v < 1e-12 && worst_t < 1e-12 && worst_r < 1e-12,
+            "{json}: {worst_v:e} {worst_t:e} {worst_r:e}"
+        );
+    }
+}

@@ -71,6 +71,20 @@ pub fn state_derivative(
     res
 }
 
+/// Rewrites the activation rates of `dx = f(t, x)` for the excitations of `inputs`, the rest
+/// left: the excitations enter the derivative there only (the forces follow the
+/// activations, which are states). For a master's new excitations at a communication point
+/// where the pelvis motion and the foot load stay as they were: patching
+/// [`crate::solver::DormandPrince::last_derivative_mut`] with it, then
+/// [`crate::solver::DormandPrince::integrate_continuing`], gives the bits of a fresh
+/// `integrate` one evaluation cheaper. Allocates nothing.
+pub fn update_activation_rates(sys: &MuscleDriven, inputs: &Inputs, x: &[f64], dx: &mut [f64]) {
+    let acts = sys.layout().activation();
+    for (i, th) in sys.muscles.iter().enumerate() {
+        dx[acts.start + i] = th.activation_rate(x[acts.start + i], inputs.excitation[i]);
+    }
+}
+
 /// The state at the start: leg coordinates `q_leg` and speeds `qd_leg` (locked ones held),
 /// activations equal to the excitations (clamped to `[minimum_activation, 1]`), and with a
 /// compliant tendon each fiber at OpenSim's equilibrium (`equilibrateMuscles`) at that

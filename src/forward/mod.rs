@@ -21,7 +21,7 @@
 //! default value, still.
 mod derivative;
 
-pub use derivative::{initial_state, state_derivative, LegOde};
+pub use derivative::{initial_state, state_derivative, update_activation_rates, LegOde};
 
 use crate::model::{ExternalLoad, ForwardWorkspace, Model, Workspace, PELVIS_DOF};
 use crate::muscle::{TendonModel, Thelen};

@@ -220,6 +220,58 @@ impl DormandPrince {
         status
     }
 
+    /// As [`DormandPrince::integrate`], but the first derivative `f(t0, x)` is not evaluated
+    /// again when the last call ended solved at `t0` with the same `x` (bit for bit): the
+    /// last stage of that call's last step is `f` there (first same as last), so one
+    /// evaluation per call is saved. Only for a caller who knows the system did not change at
+    /// `t0`, e.g. the inputs held over the next communication step are those of the last;
+    /// where they did change in a way the caller can patch (the muscle-driven leg: only the
+    /// activation rates depend on the excitations), it patches
+    /// [`DormandPrince::last_derivative_mut`] first. Otherwise (another state, another time,
+    /// a failed last call) it is `integrate`. The result is bit-identical to `integrate`'s
+    /// under an unchanged system (tests/solver/solver_ode.rs).
+    pub fn integrate_continuing(
+        &mut self,
+        sys: &mut impl OdeSystem,
+        t0: f64,
+        t1: f64,
+        x: &mut [f64],
+    ) -> OdeStatus {
+        if !self.continues_at(t0, x) {
+            return self.integrate(sys, t0, t1, x);
+        }
+        self.info = OdeInfo {
+            t: t0,
+            ..OdeInfo::default()
+        };
+        let status = if !(t1.is_finite() && t1 > t0) {
+            OdeStatus::InvalidInput
+        } else {
+            self.steps(sys, t0, t1, x)
+        };
+        self.info.status = status;
+        status
+    }
+
+    /// Whether the last call ended solved at `t0` with the state `x`, so its last stage is
+    /// `f(t0, x)`.
+    fn continues_at(&self, t0: f64, x: &[f64]) -> bool {
+        self.info.status == OdeStatus::Solved
+            && self.info.t.to_bits() == t0.to_bits()
+            && x.len() == self.y1.len()
+            && x.iter()
+                .zip(&self.y1)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+    }
+
+    /// `f` at the end of the last solved call (its step's last stage), which
+    /// [`DormandPrince::integrate_continuing`] starts from: for a caller to patch where the
+    /// system changed at the communication point in a way it knows (components it can
+    /// recompute alone). Meaningless after a call that did not end solved.
+    pub fn last_derivative_mut(&mut self) -> &mut [f64] {
+        &mut self.k[0]
+    }
+
     /// The stepping loop from `t0` (with `k[0] = f(t0, x)`) to `t1`.
     fn steps(&mut self, sys: &mut impl OdeSystem, t0: f64, t1: f64, x: &mut [f64]) -> OdeStatus {
         let s = self.settings;
@@ -243,7 +295,9 @@ impl DormandPrince {
             let last = t + 1.01 * h >= t1;
             let hs = if last { t1 - t } else { h };
             self.info.steps += 1;
-            let err = self.trial(sys, t, hs, x);
+            // The last stage exactly at t1 (t + (t1 - t) may round off it), so it is the
+            // f(t1, x) a next call starting at t1 would evaluate.
+            let err = self.trial(sys, t, hs, if last { t1 } else { t + hs }, x);
             if err <= 1.0 {
                 let fac = if err == 0.0 {
                     FAC_MAX
@@ -301,9 +355,9 @@ impl DormandPrince {
     }
 
     /// One trial step of size `h` from `(t, x)` with `k[0]` known: the fifth-order solution
-    /// into `y1`, `k[6] = f(t + h, y1)`, and the scaled error norm (infinite if a stage
-    /// failed).
-    fn trial(&mut self, sys: &mut impl OdeSystem, t: f64, h: f64, x: &[f64]) -> f64 {
+    /// into `y1`, `k[6] = f(t_end, y1)` (`t_end` = `t + h`, exactly the interval's end on
+    /// the last step), and the scaled error norm (infinite if a stage failed).
+    fn trial(&mut self, sys: &mut impl OdeSystem, t: f64, h: f64, t_end: f64, x: &[f64]) -> f64 {
         let rows: [&[f64]; 5] = [&A2, &A3, &A4, &A5, &A6];
         for (st, a) in rows.iter().enumerate() {
             self.stage_argument(x, h, a);
@@ -317,7 +371,7 @@ impl DormandPrince {
         self.stage_argument(x, h, &A7);
         std::mem::swap(&mut self.y, &mut self.y1);
         let y1 = std::mem::take(&mut self.y1);
-        let ok = self.eval(sys, t + h, &y1, 6);
+        let ok = self.eval(sys, t_end, &y1, 6);
         self.y1 = y1;
         if !ok {
             return f64::INFINITY;

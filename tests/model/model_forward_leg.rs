@@ -247,3 +247,55 @@ fn derivative_cost() {
         );
     }
 }
+
+/// Excitations changed at every 1 ms communication point (a master's zero-order hold): the
+/// last derivative patched by `update_activation_rates` and `integrate_continuing` give the
+/// bits of a fresh `integrate`, one evaluation fewer per step; both tendons, 0.05 s.
+#[test]
+fn continuing_with_patched_activation_rates_is_bit_identical() {
+    use myofmu::forward::update_activation_rates;
+    let case = Case::new();
+    for tendon in [TendonModel::Rigid, TendonModel::Compliant] {
+        let sys = case.sys(tendon);
+        let run = |continuing: bool| {
+            let mut fws = ForwardLegWorkspace::new(&case.model);
+            let mut x = case.start(tendon, &mut fws);
+            let s = OdeSettings {
+                rtol: TOL,
+                atol: TOL,
+                ..OdeSettings::default()
+            };
+            let mut ode = DormandPrince::new(x.len(), s).unwrap();
+            let mut inputs = case.inputs.clone();
+            let mut evals = 0;
+            for k in 0..50 {
+                let (t0, t1) = (k as f64 * 1e-3, (k + 1) as f64 * 1e-3);
+                for (i, u) in inputs.excitation.iter_mut().enumerate() {
+                    *u = 0.01 + 0.2 * (1.0 + (7.0 * t0 + i as f64).sin());
+                }
+                if continuing && k > 0 {
+                    update_activation_rates(&sys, &inputs, &x, ode.last_derivative_mut());
+                }
+                let mut f = LegOde {
+                    sys,
+                    fws: &mut fws,
+                    inputs: &inputs,
+                    evaluations: 0,
+                };
+                let st = if continuing {
+                    ode.integrate_continuing(&mut f, t0, t1, &mut x)
+                } else {
+                    ode.integrate(&mut f, t0, t1, &mut x)
+                };
+                assert_eq!(st, OdeStatus::Solved);
+                evals += f.evaluations;
+            }
+            (x, evals)
+        };
+        let (a, ea) = run(false);
+        let (b, eb) = run(true);
+        eprintln!("{tendon:?}: {ea} evaluations fresh, {eb} continuing");
+        assert!(a.iter().zip(&b).all(|(u, v)| u.to_bits() == v.to_bits()));
+        assert_eq!(ea - eb, 49);
+    }
+}

@@ -161,3 +161,56 @@ fn failures_are_reported() {
     )
     .is_err());
 }
+
+/// `integrate_continuing` (the first stage taken from the last call's last) gives the same
+/// bits as `integrate` over a time-dependent system, one evaluation fewer per communication
+/// step, allocating nothing; after the state was changed between calls it evaluates afresh
+/// (and agrees with `integrate` again); a patched last derivative is what it starts from.
+#[test]
+fn continuing_is_bit_identical_with_one_evaluation_fewer() {
+    let s = OdeSettings {
+        rtol: 1e-10,
+        atol: 1e-10,
+        ..OdeSettings::default()
+    };
+    let run = |continuing: bool, kick: bool| {
+        let mut ode = DormandPrince::new(4, s).unwrap();
+        let mut x = exact(0.0);
+        let (mut evals, mut alloc) = (0, 0);
+        // Communication steps of 1/30 s: not a binary fraction, so t + (t1 - t) rounds.
+        for k in 0..90 {
+            let (t0, t1) = (k as f64 / 30.0, (k + 1) as f64 / 30.0);
+            if kick && k == 45 {
+                x[2] += 1e-3;
+            }
+            let before = allocations();
+            let st = if continuing {
+                ode.integrate_continuing(&mut rhs, t0, t1, &mut x)
+            } else {
+                ode.integrate(&mut rhs, t0, t1, &mut x)
+            };
+            alloc += allocations() - before;
+            assert_eq!(st, OdeStatus::Solved);
+            evals += ode.info().evaluations;
+        }
+        (x.map(f64::to_bits), evals, alloc)
+    };
+    for kick in [false, true] {
+        let (a, ea, _) = run(false, kick);
+        let (b, eb, alloc) = run(true, kick);
+        eprintln!("kick {kick}: {ea} evaluations fresh, {eb} continuing");
+        assert_eq!(a, b, "kick {kick}");
+        assert_eq!(alloc, 0);
+        assert_eq!(ea - eb, if kick { 88 } else { 89 }, "kick {kick}");
+    }
+    // A patch of the last derivative is used: zeroing x3's rate changes the next step.
+    let mut ode = DormandPrince::new(4, s).unwrap();
+    let mut x = exact(0.0);
+    ode.integrate(&mut rhs, 0.0, 0.1, &mut x);
+    let mut y = x;
+    let mut other = ode.clone();
+    ode.integrate_continuing(&mut rhs, 0.1, 0.2, &mut x);
+    other.last_derivative_mut()[3] = 0.0;
+    other.integrate_continuing(&mut rhs, 0.1, 0.2, &mut y);
+    assert_ne!(x[3].to_bits(), y[3].to_bits());
+}

@@ -165,10 +165,10 @@ fn generalized_forces_from_pulls_agree_with_moment_arms() {
             }
             let force: Vec<f64> = (0..nm).map(|_| rng.range(0.0, 3000.0)).collect();
             model.muscle_generalized_forces(&mut b, &force, &mut tau);
-            for c in 0..nl {
+            for (c, t) in tau.iter().enumerate() {
                 let want: f64 = (0..nm).map(|i| a.moment_arm(i, c) * force[i]).sum();
                 let scale: f64 = (0..nm).map(|i| (a.moment_arm(i, c) * force[i]).abs()).sum();
-                worst_t = worst_t.max((tau[c] - want).abs() / scale.max(1.0));
+                worst_t = worst_t.max((t - want).abs() / scale.max(1.0));
             }
             if n % 10 == 0 {
                 for i in 0..nm {

@@ -298,7 +298,8 @@ fn main() {
     for (drive, seconds) in ours {
         match opensim_wall(&bench, drive, t_end) {
             Ok(wall) => println!(
-                "  OpenSim 4.6 Manager, RungeKuttaMerson 1e-9, compliant {:<7}: {wall:.2} s wall                  ({:.3} x real time, {:.1} wall s per simulated s); ours is {:.0} times faster",
+                "  OpenSim 4.6 Manager, RungeKuttaMerson 1e-9, compliant {:<7}: {wall:.2} s wall \
+                 ({:.3} x real time, {:.1} wall s per simulated s); ours is {:.0} times faster",
                 drive.name(),
                 t_end / wall,
                 wall / t_end,

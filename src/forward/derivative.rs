@@ -6,7 +6,7 @@ use crate::muscle::TendonModel;
 use crate::solver::OdeSystem;
 
 /// Kinematics of the state (pelvis from `inputs` at `t`, leg from `x`, locked coordinates
-/// held) at leg `qdd = 0`, and the muscle paths.
+/// held) at leg `qdd = 0`, and the muscle paths (lengths, speeds and pulls: no moment arms).
 fn geometry(sys: &MuscleDriven, fws: &mut ForwardLegWorkspace, inputs: &Inputs, t: f64, x: &[f64]) {
     let (m, lay) = (sys.model, sys.layout());
     inputs.pelvis.at(t, &mut fws.q, &mut fws.qd, &mut fws.qdd);
@@ -16,7 +16,7 @@ fn geometry(sys: &MuscleDriven, fws: &mut ForwardLegWorkspace, inputs: &Inputs, 
     m.hold_locked(&mut fws.q, &mut fws.qd, &mut fws.qdd, false);
     fws.qdd[..PELVIS_DOF].copy_from_slice(&inputs.pelvis.qdd);
     m.kinematics(&mut fws.ws, &fws.q, &fws.qd, &fws.qdd);
-    m.muscle_geometry(&mut fws.ws, &fws.q, &fws.qd);
+    m.muscle_path_pulls(&mut fws.ws, &fws.q, &fws.qd);
 }
 
 /// `dx = f(t, x)` under `inputs` (held over the step; the pelvis moving as they say).
@@ -61,10 +61,8 @@ pub fn state_derivative(
         };
     }
     let nl = lay.n_leg;
+    m.muscle_generalized_forces(&mut fws.ws, &fws.force, &mut fws.tau);
     for (c, tau) in fws.tau.iter_mut().enumerate() {
-        *tau = (0..lay.n_muscles)
-            .map(|i| fws.ws.moment_arm[i * nl + c] * fws.force[i])
-            .sum();
         let co = &m.coordinates[PELVIS_DOF + c];
         fws.limit_tau[c] = if co.locked {
             0.0
@@ -88,6 +86,20 @@ pub fn state_derivative(
         dx[nl + k] = fws.qdd_leg[k];
     }
     res
+}
+
+/// Rewrites the activation rates of `dx = f(t, x)` for the excitations of `inputs`, the rest
+/// left: the excitations enter the derivative there only (the forces follow the
+/// activations, which are states). For a master's new excitations at a communication point
+/// where the pelvis motion and the foot load stay as they were: patching
+/// [`crate::solver::DormandPrince::last_derivative_mut`] with it, then
+/// [`crate::solver::DormandPrince::integrate_continuing`], gives the bits of a fresh
+/// `integrate` one evaluation cheaper. Allocates nothing.
+pub fn update_activation_rates(sys: &MuscleDriven, inputs: &Inputs, x: &[f64], dx: &mut [f64]) {
+    let acts = sys.layout().activation();
+    for (i, th) in sys.muscles.iter().enumerate() {
+        dx[acts.start + i] = th.activation_rate(x[acts.start + i], inputs.excitation[i]);
+    }
 }
 
 /// The state at the start: leg coordinates `q_leg` and speeds `qd_leg` (locked ones held),

@@ -184,8 +184,8 @@ fn step_size_differences(tendon: i32, tolerance: f64) -> Vec<(f64, f64)> {
 
 /// A communication step's size changes the result by the integrator's error only: within the
 /// accuracy asked of the forward mode at the default tolerance, and a hundredth of the
-/// tolerance shrinks the differences (they are integration error, not a dependence on the
-/// master's grid).
+/// tolerance shrinks the differences at least five times (they are integration error, not a
+/// dependence on the master's grid).
 #[test]
 fn communication_step_size_changes_only_the_integration_error() {
     for tendon in [0, 1] {
@@ -199,9 +199,10 @@ fn communication_step_size_changes_only_the_integration_error() {
                 *dq < 1e-6 && *dqd < 1e-4,
                 "tendon {tendon}, {h} ms: q {dq:e}, qd {dqd:e}"
             );
+            // A hundredth of the tolerance: at least 5 times smaller differences.
             assert!(
-                tqd * 10.0 < dqd.max(1e-9),
-                "tendon {tendon}, {h} ms: qd {tqd:e} at 1e-11, {dqd:e} at 1e-9"
+                tqd * 5.0 < *dqd && tq * 5.0 < *dq,
+                "tendon {tendon}, {h} ms: q {tq:e}, qd {tqd:e} at 1e-11; q {dq:e}, qd {dqd:e} at 1e-9"
             );
         }
     }

@@ -88,6 +88,12 @@ pub(super) struct ForwardPart {
     compliant: DormandPrince,
     drive: Drive,
     dx: Vec<f64>,
+    /// The state, time and drive `dx` was evaluated at (by the evaluation of an instant), so
+    /// that the step from that instant starts from it rather than evaluating it again.
+    dx_x: Vec<f64>,
+    dx_time: f64,
+    dx_drive: Drive,
+    dx_valid: bool,
 }
 
 fn integrator(model: &Model, tendon: TendonModel, tol: f64) -> DormandPrince {
@@ -119,12 +125,17 @@ impl ForwardPart {
             compliant: integrator(model, TendonModel::Compliant, DEFAULT_TOLERANCE),
             drive: Drive::constant(model, 0.01, pelvis),
             dx: vec![0.0; StateLayout::new(model, TendonModel::Compliant).len()],
+            dx_x: vec![0.0; StateLayout::new(model, TendonModel::Compliant).len()],
+            dx_time: f64::NAN,
+            dx_drive: Drive::constant(model, 0.01, pelvis),
+            dx_valid: false,
         }
     }
 
     /// The parameters of a run: the strengths scale each muscle's maximum isometric force;
     /// a new tolerance builds the integrators again (allocates: not on the stepping path).
     pub(super) fn configure(&mut self, model: &Model, params: &Params, strength: &[f64]) {
+        self.dx_valid = false;
         for ((m, b), k) in self.muscles.iter_mut().zip(&self.base).zip(strength) {
             m.max_isometric_force = b.max_isometric_force * k;
         }
@@ -200,14 +211,25 @@ impl Leg {
         }
         // An error leaves non-finite accelerations, which the caller's check of the outputs
         // names.
-        let _ = state_derivative(
+        let ok = state_derivative(
             &sys,
             &mut self.fwd.fws,
             &self.fwd.drive,
             time,
             &fm.x[..n],
             &mut self.fwd.dx[..n],
-        );
+        )
+        .is_ok();
+        let fp = &mut self.fwd;
+        fp.dx_valid = ok;
+        fp.dx_time = time;
+        fp.dx_x[..n].copy_from_slice(&fm.x[..n]);
+        // Field by field: a derived clone_from allocates.
+        let (to, from) = (&mut fp.dx_drive, &fp.drive);
+        to.excitation.copy_from_slice(&from.excitation);
+        to.active_scale.copy_from_slice(&from.active_scale);
+        to.pelvis = from.pelvis;
+        to.load = from.load;
         let f = &self.fwd.fws;
         self.q.copy_from_slice(&f.q);
         self.qd.copy_from_slice(&f.qd);
@@ -283,7 +305,18 @@ impl Leg {
             inputs: &fp.drive,
             evaluations: 0,
         };
-        let status = ode.integrate(&mut f, time, time + h, &mut fm.x[..n]);
+        // The evaluation of this instant left f(time, x) under this drive: start from it
+        // (bit-identical to evaluating it again, one evaluation fewer a step).
+        let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(a, b)| a.to_bits() == b.to_bits());
+        let status = if fp.dx_valid
+            && fp.dx_time.to_bits() == time.to_bits()
+            && same(&fp.dx_x[..n], &fm.x[..n])
+            && fp.dx_drive == fp.drive
+        {
+            ode.integrate_from(&mut f, time, time + h, &mut fm.x[..n], &fp.dx[..n])
+        } else {
+            ode.integrate(&mut f, time, time + h, &mut fm.x[..n])
+        };
         if status.is_solved() {
             fm.next_step = ode.next_step();
             fm.started = true;

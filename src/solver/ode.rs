@@ -220,6 +220,35 @@ impl DormandPrince {
         status
     }
 
+    /// As [`DormandPrince::integrate`], with `f0 = f(t0, x)` given: for a caller that has just
+    /// evaluated it at this state under the same system (the FMU's evaluation of the instant
+    /// before its step). Bit-identical to `integrate` when `f0` is that derivative; wrong
+    /// otherwise, which is the caller's to rule out.
+    pub fn integrate_from(
+        &mut self,
+        sys: &mut impl OdeSystem,
+        t0: f64,
+        t1: f64,
+        x: &mut [f64],
+        f0: &[f64],
+    ) -> OdeStatus {
+        self.info = OdeInfo {
+            t: t0,
+            ..OdeInfo::default()
+        };
+        let status = if x.len() != self.y.len()
+            || f0.len() != x.len()
+            || !(t0.is_finite() && t1.is_finite() && t1 > t0)
+        {
+            OdeStatus::InvalidInput
+        } else {
+            self.k[0].copy_from_slice(f0);
+            self.steps(sys, t0, t1, x)
+        };
+        self.info.status = status;
+        status
+    }
+
     /// As [`DormandPrince::integrate`], but the first derivative `f(t0, x)` is not evaluated
     /// again when the last call ended solved at `t0` with the same `x` (bit for bit): the
     /// last stage of that call's last step is `f` there (first same as last), so one

@@ -374,3 +374,102 @@ fn what_the_forward_mode_cannot_do_is_refused_by_name() {
     assert_eq!(g.set_real(&[vr(&name)], &[f64::NAN]), ERROR);
     assert!(g.messages().iter().any(|m| m.text.contains(&name)));
 }
+
+/// A long run through the C ABI: 4 s of a leg held by a floor spring under its foot (the
+/// test is the floor: its force from `foot.position` and `foot.velocity` each step, held over
+/// the step, so soft enough for the steps: 20 kN/m), moving excitations, the limit force on,
+/// communication steps drawn from 1 to 10 ms, and every
+/// 40th step a rollback of 5 to 15 steps replayed: every output finite, every replay bit for
+/// bit, the leg held near its ranges by the limit force.
+#[test]
+fn soak_a_leg_on_a_floor_spring_with_rollbacks_and_step_sizes() {
+    use myofmu::fmu::exports::{fmi2FreeFMUstate, fmi2GetFMUstate, fmi2SetFMUstate};
+    for tendon in [0, 1] {
+        let f = forward_fmu("fwd_soak", tendon, 0.05);
+        f.set("limit_force.stiffness", 1146.0);
+        assert_eq!(f.set_integer(&[vr("warning_status")], &[1]), OK);
+        f.init(0.0);
+        let floor = f.real("foot.position.y") - 0.002;
+        let mut rng = crate::support::testgen::Rng::new(20261225 + tendon as u64);
+        let force_vrs = [
+            vr("foot.force.y"),
+            vr("foot.point.x"),
+            vr("foot.point.y"),
+            vr("foot.point.z"),
+        ];
+        // One step: the floor's force for the foot's state now, the excitations of time t.
+        let step = |t: f64, h: f64| -> Vec<u64> {
+            let (y, vy) = (f.real("foot.position.y"), f.real("foot.velocity.y"));
+            let pen = floor - y;
+            let n = if pen > 0.0 {
+                (2e4 * pen - 300.0 * vy).max(0.0)
+            } else {
+                0.0
+            };
+            let p = ["x", "y", "z"].map(|a| f.real(&format!("foot.position.{a}")));
+            assert_eq!(f.set_real(&force_vrs, &[n, p[0], p[1], p[2]]), OK);
+            let (v, x) = excitations_at(t);
+            assert_eq!(f.set_real(&v, &x), OK);
+            assert_eq!(
+                f.do_step(t, h),
+                OK,
+                "tendon {tendon} at {t}: {:?}",
+                f.messages()
+            );
+            let out = f.outputs();
+            assert!(out.iter().all(|x| x.is_finite()), "tendon {tendon} at {t}");
+            bits(&out)
+        };
+        let mut t = 0.0;
+        let mut k = 0;
+        let mut worst: f64 = 0.0;
+        let coords = Model::from_json(myofmu::fmu::EMBEDDED_MODEL).unwrap();
+        let coords = coords.leg_coordinates();
+        while t < 4.0 {
+            let h = [0.001, 0.002, 0.005, 0.01][rng.below(4)];
+            if k % 40 == 39 {
+                let n = 5 + rng.below(11);
+                let hs: Vec<f64> = (0..n).map(|_| [0.001, 0.005, 0.01][rng.below(3)]).collect();
+                let mut s: fmi_sys::fmi2::fmi2FMUstate = std::ptr::null_mut();
+                unsafe { assert_eq!(fmi2GetFMUstate(f.c, &mut s), OK) };
+                let mut tt = t;
+                let first: Vec<_> = hs
+                    .iter()
+                    .map(|&h| {
+                        let o = step(tt, h);
+                        tt += h;
+                        o
+                    })
+                    .collect();
+                unsafe { assert_eq!(fmi2SetFMUstate(f.c, s), OK) };
+                let mut tt = t;
+                let again: Vec<_> = hs
+                    .iter()
+                    .map(|&h| {
+                        let o = step(tt, h);
+                        tt += h;
+                        o
+                    })
+                    .collect();
+                assert_eq!(first, again, "tendon {tendon}: replay at {t}");
+                unsafe { assert_eq!(fmi2FreeFMUstate(f.c, &mut s), OK) };
+                t = tt;
+            } else {
+                step(t, h);
+                t += h;
+            }
+            k += 1;
+            let (q, _) = leg_state(&f);
+            for (c, q) in coords.iter().zip(q) {
+                if !c.locked {
+                    worst = worst.max((c.range[0] - q).max(q - c.range[1]));
+                }
+            }
+        }
+        eprintln!(
+            "tendon {tendon}: {k} steps to {t:.3} s on the floor spring, at most {worst:.3} rad beyond a range"
+        );
+        // The limit force holds every coordinate within its transition (2 degrees) or so.
+        assert!(worst < 0.1, "tendon {tendon}: {worst} rad beyond a range");
+    }
+}

@@ -81,9 +81,12 @@ def test_inputs_are_the_public_interface(md):
     motion = set(cm.input_names())
     assert motion <= set(inputs)
     # Besides the motion and foot load: the capacity and exertion task inputs, the foot
-    # contact target (motion_input = 1) and the pad (foot_load = 1).
+    # contact target (motion_input = 1), the pad (foot_load = 1) and the excitations
+    # (dynamics = 1), one per muscle.
     rest = set(inputs) - motion
-    assert rest and all(n.startswith(("task.", "contact.", "pad.")) for n in rest), sorted(rest)[:8]
+    assert rest and all(n.startswith(("task.", "contact.", "pad.", "excitation.")) for n in rest), sorted(rest)[:8]
+    muscles = {v.name.split(".")[1] for v in md.modelVariables if v.name.endswith(".activation")}
+    assert {n for n in rest if n.startswith("excitation.")} == {f"excitation.{m}" for m in muscles}
     assert {"task.hip_axis.z", "task.foot_direction.y", "task.exertion.hip_flexion_r",
             "task.torque_ratio.knee_angle_r", "task.qdd_ratio.ankle_angle_r"} <= rest
     assert {f"contact.{k}.{a}" for k in ("position", "velocity", "acceleration") for a in "xyz"} <= rest

@@ -9,8 +9,18 @@
 //! the coordinate, as OpenSim 4.6 has it.
 use super::kinematics::v3;
 use super::workspace::MAX_LEG;
-use super::{Model, Muscle, PathPoint, Workspace, PELVIS_DOF};
+use super::{Function, Model, Muscle, PathPoint, Workspace, PELVIS_DOF};
 use nalgebra::Vector3;
+
+/// One component of a MovingPathPoint's location following coordinate `c` through `f`, and
+/// its slope: OpenSim 4.6 (MovingPathPoint::getLocation) places the point at the coordinate
+/// clamped to the coordinate's range, but takes the derivative (getVelocity, getdPointdQ: the
+/// path's speed and generalized forces) at the coordinate itself; the two differ only outside
+/// the range.
+fn moving_component(model: &Model, c: usize, f: &Function, q: &[f64]) -> (f64, f64) {
+    let [lo, hi] = model.coordinates[c].range;
+    (f.value(q[c].clamp(lo, hi)), f.eval(q[c]).df)
+}
 
 /// Slack allowed at ConditionalPathPoint range ends (OpenSim's `isActive`).
 pub const CONDITIONAL_RANGE_SLACK: f64 = 1e-5;
@@ -47,14 +57,9 @@ impl Model {
                         for (k, (c, f)) in location.iter().enumerate() {
                             match c {
                                 Some(c) => {
-                                    // OpenSim 4.6 (MovingPathPoint::getLocation) places the point at
-                                    // its coordinate clamped to the coordinate's range, but takes its
-                                    // derivative (getVelocity, getdPointdQ: the path's speed and
-                                    // generalized forces) at the coordinate itself; the two differ
-                                    // only outside the range.
-                                    let [lo, hi] = self.coordinates[*c].range;
-                                    s[k] = f.value(q[*c].clamp(lo, hi));
-                                    ds[k] = (*c, f.eval(q[*c]).df);
+                                    let (v, dv) = moving_component(self, *c, f, q);
+                                    s[k] = v;
+                                    ds[k] = (*c, dv);
                                 }
                                 None => s[k] = f.value(0.0),
                             }
@@ -150,12 +155,10 @@ fn active_point(
             for (k, (c, f)) in location.iter().enumerate() {
                 match c {
                     Some(c) => {
-                        // Placed at the coordinate clamped to its range, moving with the
-                        // function's slope at the coordinate, as `muscle_geometry` (OpenSim 4.6).
-                        let [lo, hi] = model.coordinates[*c].range;
-                        s[k] = f.value(q[*c].clamp(lo, hi));
+                        let (v, dv) = moving_component(model, *c, f, q);
+                        s[k] = v;
                         if *c >= PELVIS_DOF {
-                            motion[k] = (*c - PELVIS_DOF, f.eval(q[*c]).df * rot.column(k));
+                            motion[k] = (*c - PELVIS_DOF, dv * rot.column(k));
                         }
                     }
                     None => s[k] = f.value(0.0),

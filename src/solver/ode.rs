@@ -153,6 +153,16 @@ const SAFETY: f64 = 0.9;
 const FAC_MIN: f64 = 0.2;
 const FAC_MAX: f64 = 10.0;
 
+/// Where a call's first stage `f(t0, x)` comes from.
+#[derive(Clone, Copy)]
+enum First<'a> {
+    Evaluate,
+    /// The caller's.
+    Given(&'a [f64]),
+    /// The last call's last stage (first same as last).
+    Kept,
+}
+
 /// The integrator and its preallocated stages, sized for `n` states.
 #[derive(Clone, Debug)]
 pub struct DormandPrince {
@@ -205,19 +215,7 @@ impl DormandPrince {
         t1: f64,
         x: &mut [f64],
     ) -> OdeStatus {
-        self.info = OdeInfo {
-            t: t0,
-            ..OdeInfo::default()
-        };
-        let status = if x.len() != self.y.len() || !(t0.is_finite() && t1.is_finite() && t1 > t0) {
-            OdeStatus::InvalidInput
-        } else if !self.eval(sys, t0, x, 0) {
-            OdeStatus::NumericalError
-        } else {
-            self.steps(sys, t0, t1, x)
-        };
-        self.info.status = status;
-        status
+        self.run(sys, t0, t1, x, First::Evaluate)
     }
 
     /// As [`DormandPrince::integrate`], with `f0 = f(t0, x)` given: for a caller that has just
@@ -232,21 +230,7 @@ impl DormandPrince {
         x: &mut [f64],
         f0: &[f64],
     ) -> OdeStatus {
-        self.info = OdeInfo {
-            t: t0,
-            ..OdeInfo::default()
-        };
-        let status = if x.len() != self.y.len()
-            || f0.len() != x.len()
-            || !(t0.is_finite() && t1.is_finite() && t1 > t0)
-        {
-            OdeStatus::InvalidInput
-        } else {
-            self.k[0].copy_from_slice(f0);
-            self.steps(sys, t0, t1, x)
-        };
-        self.info.status = status;
-        status
+        self.run(sys, t0, t1, x, First::Given(f0))
     }
 
     /// As [`DormandPrince::integrate`], but the first derivative `f(t0, x)` is not evaluated
@@ -266,18 +250,49 @@ impl DormandPrince {
         t1: f64,
         x: &mut [f64],
     ) -> OdeStatus {
-        if !self.continues_at(t0, x) {
-            return self.integrate(sys, t0, t1, x);
-        }
+        let first = if self.continues_at(t0, x) {
+            First::Kept
+        } else {
+            First::Evaluate
+        };
+        self.run(sys, t0, t1, x, first)
+    }
+
+    /// One call: its inputs checked, its first stage as `first` says, the steps to `t1`.
+    fn run(
+        &mut self,
+        sys: &mut impl OdeSystem,
+        t0: f64,
+        t1: f64,
+        x: &mut [f64],
+        first: First,
+    ) -> OdeStatus {
         self.info = OdeInfo {
             t: t0,
             ..OdeInfo::default()
         };
-        let status = if !(t1.is_finite() && t1 > t0) {
-            OdeStatus::InvalidInput
-        } else {
-            self.steps(sys, t0, t1, x)
+        let sized = match first {
+            First::Given(f0) => f0.len() == x.len(),
+            _ => true,
         };
+        let status =
+            if !(sized && x.len() == self.y.len() && t0.is_finite() && t1.is_finite() && t1 > t0) {
+                OdeStatus::InvalidInput
+            } else {
+                let ready = match first {
+                    First::Evaluate => self.eval(sys, t0, x, 0),
+                    First::Given(f0) => {
+                        self.k[0].copy_from_slice(f0);
+                        true
+                    }
+                    First::Kept => true,
+                };
+                if ready {
+                    self.steps(sys, t0, t1, x)
+                } else {
+                    OdeStatus::NumericalError
+                }
+            };
         self.info.status = status;
         status
     }

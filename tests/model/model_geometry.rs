@@ -49,6 +49,26 @@ fn subject01_right_leg_matches_opensim_at_generated_postures() {
     assert!(r < TOL, "moment arm error {r}");
 }
 
+/// A random state: the pelvis anywhere within ±1, the leg to 10 % beyond its ranges, speeds
+/// to 5 rad/s.
+fn random_state(
+    model: &Model,
+    rng: &mut myofmu_test_support::testgen::Rng,
+) -> (Vec<f64>, Vec<f64>) {
+    let nc = model.n_coordinates();
+    let (mut q, mut qd) = (vec![0.0; nc], vec![0.0; nc]);
+    for (k, c) in model.coordinates.iter().enumerate() {
+        let w = c.range[1] - c.range[0];
+        q[k] = if k < 6 {
+            rng.range(-1.0, 1.0)
+        } else {
+            rng.range(c.range[0] - 0.1 * w, c.range[1] + 0.1 * w)
+        };
+        qd[k] = rng.range(-5.0, 5.0);
+    }
+    (q, qd)
+}
+
 /// `Model::muscle_paths` (the forward simulation's route: pulls gathered per body, no
 /// per-point Jacobians) against `Model::muscle_geometry` at random states of both right legs
 /// (coordinates across and a little beyond their ranges, so conditional points switch;
@@ -66,17 +86,7 @@ fn muscle_paths_agree_with_muscle_geometry() {
         let mut rng = Rng::new(32);
         let (mut worst_r, mut worst_v, mut worst_abs) = (0.0f64, 0.0f64, 0.0f64);
         for _ in 0..2000 {
-            let mut q = vec![0.0; nc];
-            let mut qd = vec![0.0; nc];
-            for (k, c) in model.coordinates.iter().enumerate() {
-                let w = c.range[1] - c.range[0];
-                q[k] = if k < 6 {
-                    rng.range(-1.0, 1.0)
-                } else {
-                    rng.range(c.range[0] - 0.1 * w, c.range[1] + 0.1 * w)
-                };
-                qd[k] = rng.range(-5.0, 5.0);
-            }
+            let (q, qd) = random_state(&model, &mut rng);
             let qdd = vec![0.0; nc];
             model.kinematics(&mut a, &q, &qd, &qdd);
             model.kinematics(&mut b, &q, &qd, &qdd);
@@ -136,17 +146,7 @@ fn generalized_forces_from_pulls_agree_with_moment_arms() {
         let mut tau = vec![0.0; nl];
         let mut unit = vec![0.0; nm];
         for n in 0..1000 {
-            let mut q = vec![0.0; nc];
-            let mut qd = vec![0.0; nc];
-            for (k, c) in model.coordinates.iter().enumerate() {
-                let w = c.range[1] - c.range[0];
-                q[k] = if k < 6 {
-                    rng.range(-1.0, 1.0)
-                } else {
-                    rng.range(c.range[0] - 0.1 * w, c.range[1] + 0.1 * w)
-                };
-                qd[k] = rng.range(-5.0, 5.0);
-            }
+            let (q, qd) = random_state(&model, &mut rng);
             let qdd = vec![0.0; nc];
             model.kinematics(&mut a, &q, &qd, &qdd);
             model.kinematics(&mut b, &q, &qd, &qdd);

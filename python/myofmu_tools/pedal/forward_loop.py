@@ -521,10 +521,11 @@ def press_summary(rec: dict) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0].replace("\n", " "))
     ap.add_argument("--fmu", default=str(DEFAULT_FMU), help="the leg FMU (default %(default)s)")
     ap.add_argument("--pedal", help="ContactPedal.fmu (default: built into OUT)")
-    ap.add_argument("--out", default=str(ROOT / "out" / "pedal_forward"))
+    ap.add_argument("--out", default=str(ROOT / "out" / "pedal_forward"),
+                    help="folder for the CSV files and figures (default out/pedal_forward)")
     ap.add_argument("--scenario", nargs="+", choices=("settle", "press"),
                     default=["settle", "press"])
     ap.add_argument("--dt", type=float, default=0.001)

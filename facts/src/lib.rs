@@ -47,3 +47,11 @@ pub const CAPACITY_LP_FAMILIES: [&str; 9] = [
     "pad",
     "polygon",
 ];
+
+/// The forward mode's defaults (`myofmu::leg` and the `forward_tolerance`, `limit_force.*`
+/// parameters' start values): the integrator's tolerance, OpenSim's Manager accuracy in the
+/// comparison with it; the coordinate-limit force's damping (0.1 N m s/deg) and transition
+/// (2 degrees) when it is switched on, as OpenSim's example models use.
+pub const FORWARD_TOLERANCE: f64 = 1e-9;
+pub const LIMIT_DAMPING: f64 = 0.1 * 180.0 / std::f64::consts::PI;
+pub const LIMIT_TRANSITION: f64 = 2.0 * std::f64::consts::PI / 180.0;

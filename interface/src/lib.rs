@@ -21,8 +21,8 @@ pub use table::{dep, variables, Deps, Kind, Role};
 /// The model's facts live below the interface and the biomechanics (`myofmu-facts`); the
 /// interface names variables after them and re-exports them for build.rs and the bridge.
 pub use myofmu_facts::{
-    default_foot_point, groups, CAPACITY_LP_FAMILIES, FOOT_POINT_R, PELVIS_DOF, POLYGON_DIRECTIONS,
-    SEAT_POINT_R,
+    default_foot_point, groups, CAPACITY_LP_FAMILIES, FOOT_POINT_R, FORWARD_TOLERANCE,
+    LIMIT_DAMPING, LIMIT_TRANSITION, PELVIS_DOF, POLYGON_DIRECTIONS, SEAT_POINT_R,
 };
 
 pub const MODEL_IDENTIFIER: &str = "myofmu";

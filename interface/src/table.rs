@@ -524,7 +524,7 @@ macro_rules! for_each_variable {
                 name("dynamics").range(0.0, 1.0).start(0.0).text(DYNAMICS_DESCRIPTION)
             }
             real_par ForwardTolerance = st.params.forward.tolerance => {
-                name("forward_tolerance").unit("1").range(1e-12, 1e-3).start(1e-9)
+                name("forward_tolerance").unit("1").range(1e-12, 1e-3).start(FORWARD_TOLERANCE)
                     .text("Relative and absolute error tolerance of the forward simulation's integrator per step (Dormand-Prince 5(4), error-controlled, ending exactly at each communication point); 1e-9 as OpenSim's Manager accuracy")
             }
             real_par LimitStiffness = st.params.forward.limit.stiffness => {
@@ -532,11 +532,11 @@ macro_rules! for_each_variable {
                     .text("Stiffness of a coordinate-limit force at every free leg coordinate beyond its model range, OpenSim's CoordinateLimitForce law (N.m/rad; OpenSim's files give N.m/deg: 20 N.m/deg is 1146 N.m/rad); 0 (default): none, as the model defines none")
             }
             real_par LimitDamping = st.params.forward.limit.damping => {
-                name("limit_force.damping").unit("N.m.s/rad").range(0.0, 1e6).start(0.1 * 180.0 / std::f64::consts::PI)
+                name("limit_force.damping").unit("N.m.s/rad").range(0.0, 1e6).start(LIMIT_DAMPING)
                     .text("Damping of the coordinate-limit force within its transition beyond each limit (N.m.s/rad; default 0.1 N.m.s/deg)")
             }
             real_par LimitTransition = st.params.forward.limit.transition => {
-                name("limit_force.transition").unit("rad").range(1e-6, 1.0).start(2.0_f64.to_radians())
+                name("limit_force.transition").unit("rad").range(1e-6, 1.0).start(LIMIT_TRANSITION)
                     .text("Width beyond each range limit over which the limit force's stiffness rises smoothly to limit_force.stiffness (rad; default 2 degrees)")
             }
         }
@@ -566,8 +566,9 @@ use crate::{
     Variability, Variable, CAPACITY_BOUNDS_NOTE, CAPACITY_LP_FAMILIES, CAPACITY_LP_OUTPUTS,
     CAPACITY_MODE_DESCRIPTION, CRITERION_DESCRIPTION, DERIVATIVES_DESCRIPTION,
     DYNAMICS_DESCRIPTION, EXERTION_DESCRIPTION, FATIGUE_MODEL_DESCRIPTION, FOOT_LOAD_DESCRIPTION,
-    MODEL_FILE_DESCRIPTION, MOTION_INPUT_DESCRIPTION, PELVIS_DOF, POLYGON_DIRECTIONS,
-    SEAT_DESCRIPTION, SEAT_POINT_R, TENDON_DESCRIPTION, WARNING_STATUS_DESCRIPTION,
+    FORWARD_TOLERANCE, LIMIT_DAMPING, LIMIT_TRANSITION, MODEL_FILE_DESCRIPTION,
+    MOTION_INPUT_DESCRIPTION, PELVIS_DOF, POLYGON_DIRECTIONS, SEAT_DESCRIPTION, SEAT_POINT_R,
+    TENDON_DESCRIPTION, WARNING_STATUS_DESCRIPTION,
 };
 
 /// Which inputs an output depends on (ModelStructure), as a set of input classes: each input

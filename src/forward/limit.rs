@@ -28,8 +28,8 @@ impl Default for LimitForce {
     fn default() -> Self {
         LimitForce {
             stiffness: 0.0,
-            damping: 0.1 * 180.0 / std::f64::consts::PI,
-            transition: 2.0_f64.to_radians(),
+            damping: myofmu_facts::LIMIT_DAMPING,
+            transition: myofmu_facts::LIMIT_TRANSITION,
         }
     }
 }

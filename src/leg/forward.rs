@@ -41,8 +41,8 @@ pub struct ForwardParams {
     pub limit: LimitForce,
 }
 
-/// 1e-9: OpenSim's Manager accuracy in the comparison of issue 32.
-pub const DEFAULT_TOLERANCE: f64 = 1e-9;
+/// OpenSim's Manager accuracy in the comparison of issue 32 (`myofmu_facts`).
+pub const DEFAULT_TOLERANCE: f64 = myofmu_facts::FORWARD_TOLERANCE;
 
 impl Default for ForwardParams {
     fn default() -> Self {

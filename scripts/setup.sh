@@ -15,7 +15,8 @@ say() { printf '\n== %s\n' "$*"; }
 # --- system packages ---------------------------------------------------------------------
 # libclang-dev: bindgen (fmi-sys crate) needs libclang. binutils: nm, for the export test.
 # pkg-config, build-essential: the C toolchain that cargo's build scripts use.
-APT_PKGS=(libclang-dev binutils build-essential pkg-config)
+# coinor-libipopt-dev: IPOPT, the NLP solver of `myofmu optimize` (nlp/, found by pkg-config).
+APT_PKGS=(libclang-dev binutils build-essential pkg-config coinor-libipopt-dev)
 PY=${PYTHON:-}
 if [ -z "$PY" ]; then
     if command -v python3.11 >/dev/null 2>&1; then PY=python3.11; else PY=python3; fi

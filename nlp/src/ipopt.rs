@@ -150,7 +150,9 @@ pub struct Settings {
     pub print_level: i32,
     /// `limited_memory_max_history`: how many last steps the quasi-Newton Hessian keeps.
     pub limited_memory_max_history: u32,
-    /// `mu_strategy`.
+    /// `mu_strategy`; `Adaptive` by default (IPOPT's is `monotone`). On the tests the two
+    /// are close: HS71 and the double integrator on 40 nodes take fewer iterations adaptive,
+    /// the double integrator on 50 to 100 nodes a few more.
     pub mu_strategy: MuStrategy,
     /// `nlp_scaling_method`.
     pub nlp_scaling: NlpScaling,

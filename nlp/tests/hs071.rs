@@ -1,6 +1,6 @@
 //! Hock–Schittkowski problem 71, IPOPT's own example: the optimum is 17.0140173 at
 //! (1, 4.7429994, 3.8211503, 1.3794082).
-use myofmu_nlp::{solve, Problem, Settings, Status};
+use myofmu_nlp::{solve, MuStrategy, Problem, Settings, Status};
 
 struct Hs071;
 
@@ -52,6 +52,15 @@ impl Problem for Hs071 {
 #[test]
 fn hs071_reaches_the_known_optimum() {
     let solution = solve(&mut Hs071, &Settings::default());
+    check(&solution);
+    let monotone = Settings {
+        mu_strategy: MuStrategy::Monotone,
+        ..Settings::default()
+    };
+    check(&solve(&mut Hs071, &monotone));
+}
+
+fn check(solution: &myofmu_nlp::Solution) {
     println!(
         "HS71: {:?}, objective {:.10}, {} iterations, {:?}, {:?}",
         solution.status,

@@ -1,0 +1,67 @@
+//! The time-optimal kick by Hermite–Simpson collocation and IPOPT, with figures:
+//!
+//!     cargo run --release -p myofmu-optimize --example kick -- [NODES...] [--tendon 1]
+//!         [--iterations K] [--exact] [--print L]
+//!
+//! For each grid: IPOPT's status, t_f, the final posture and ankle height, the program's size,
+//! iterations and time, and the optimal excitations re-simulated by the forward dynamics
+//! (Dormand–Prince 1e-10, Thelen's exact activation dynamics): the ankle height and posture it
+//! reaches at t_f against the collocated ones.
+use myofmu::model::Model;
+use myofmu::muscle::TendonModel;
+use myofmu_optimize::kick::{self, KickProblem};
+
+fn main() {
+    let model = Model::from_json(myofmu::fmu::EMBEDDED_MODEL).expect("the built-in model");
+    let mut p = KickProblem::default();
+    let mut grids = Vec::new();
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        let mut value = || args.next().expect("a value after the flag");
+        match a.as_str() {
+            "--tendon" => {
+                p.tendon = if value() == "1" {
+                    TendonModel::Compliant
+                } else {
+                    TendonModel::Rigid
+                }
+            }
+            "--iterations" => p.max_iterations = value().parse().expect("a count"),
+            "--print" => p.print_level = value().parse().expect("a level"),
+            "--exact" => p.activation_smoothing = None,
+            n => grids.push(n.parse::<usize>().expect("a node count")),
+        }
+    }
+    if grids.is_empty() {
+        grids = vec![10, 30];
+    }
+    for nodes in grids {
+        p.nodes = nodes;
+        let k = kick::optimize(&model, &p).expect("a kick");
+        println!(
+            "N = {nodes}: {:?}, t_f = {:.4} s, ankle +{:.4} m, hip {:.2} deg, knee {:.2} deg; \
+             {} variables, {} constraints, {} Jacobian nonzeros, {} iterations, {:.2} s",
+            k.status,
+            k.final_time,
+            k.ankle_height,
+            k.final_posture[0].to_degrees(),
+            k.final_posture[1].to_degrees(),
+            k.variables,
+            k.constraints,
+            k.jacobian_nonzeros,
+            k.iterations,
+            k.solve_time.as_secs_f64()
+        );
+        let mut leg = kick::kick_leg(&model, p.tendon).expect("the leg");
+        match kick::resimulate(&mut leg, &k.trajectory, 1e-10) {
+            Ok(xf) => println!(
+                "        re-simulated: ankle +{:.4} m ({:+.1} mm), hip {:+.2e} rad, knee {:+.2e} rad off",
+                kick::ankle_height(&mut leg, &xf[..2]),
+                1e3 * (kick::ankle_height(&mut leg, &xf[..2]) - k.ankle_height),
+                xf[0] - k.final_posture[0],
+                xf[1] - k.final_posture[1]
+            ),
+            Err(e) => println!("        re-simulation failed: {e:?}"),
+        }
+    }
+}

@@ -1,0 +1,13 @@
+//! Optimal control of the muscle-driven leg (Komura et al., paper 002): states and controls
+//! of the leg's own forward dynamics ([`myofmu::forward`], the FMU's forward mode) transcribed
+//! by direct collocation into a sparse nonlinear program that IPOPT solves
+//! ([`myofmu_nlp`]).
+//!
+//! - [`FreeLeg`]: the leg with a few coordinates free, the rest held, and its Jacobian.
+//! - [`collocation`]: Hermite–Simpson direct collocation of any such ODE as a sparse NLP.
+//! - [`kick`]: the time-optimal kick (paper 002's experiment on paper 000's start).
+pub mod collocation;
+pub mod dynamics;
+pub mod kick;
+
+pub use dynamics::{FreeLeg, LegError};

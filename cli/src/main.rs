@@ -5,6 +5,7 @@ use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod optimize;
 mod run;
 
 /// `myofmu`: its subcommands, and `--version` (which says more than a version).
@@ -64,6 +65,8 @@ enum Sub {
     Scale(ScaleArgs),
     /// The FMU over an OpenSim motion, into OpenSim's result files
     Run(run::RunArgs),
+    /// Optimal motions of the leg by direct collocation of its forward dynamics (IPOPT)
+    Optimize(optimize::OptimizeArgs),
     /// Print the FMU's variables as a Markdown table
     Describe {
         /// A model file (default: the model data built into this binary)
@@ -283,6 +286,7 @@ fn main() -> ExitCode {
                 .expect("the scale subcommand's matches"),
         ),
         Some(Sub::Run(a)) => run::run(a, params),
+        Some(Sub::Optimize(a)) => optimize::optimize(a),
         None => {
             let _ = Cli::command().write_long_help(&mut std::io::stderr());
             Err("a subcommand is needed".into())

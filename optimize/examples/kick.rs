@@ -1,7 +1,10 @@
 //! The time-optimal kick by Hermite–Simpson collocation and IPOPT, with figures:
 //!
 //!     cargo run --release -p myofmu-optimize --example kick -- [NODES...] [--tendon 1]
-//!         [--iterations K] [--exact] [--print L]
+//!         [--iterations K] [--exact] [--then B]... [--print L] [--option NAME=VALUE]...
+//!
+//! `--exact`: Thelen's activation dynamics in the program (default: blended, 50 then 500);
+//! `--then B`: solve again from the solution with blending B (0: exact).
 //!
 //! For each grid: IPOPT's status, t_f, the final posture and ankle height, the program's size,
 //! iterations and time, and the optimal excitations re-simulated by the forward dynamics
@@ -15,6 +18,7 @@ fn main() {
     let model = Model::from_json(myofmu::fmu::EMBEDDED_MODEL).expect("the built-in model");
     let mut p = KickProblem::default();
     let mut grids = Vec::new();
+    let mut then: Vec<Option<f64>> = Vec::new();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = || args.next().expect("a value after the flag");
@@ -28,32 +32,58 @@ fn main() {
             }
             "--iterations" => p.max_iterations = value().parse().expect("a count"),
             "--print" => p.print_level = value().parse().expect("a level"),
-            "--exact" => p.activation_smoothing = None,
+            "--exact" => p.smoothing = vec![None],
+            // Then again from that solution with this smoothing (0: Thelen's exact switch).
+            "--then" => {
+                let b: f64 = value().parse().expect("a smoothing");
+                then.push((b > 0.0).then_some(b));
+            }
+            "--option" => {
+                let kv = value();
+                let (k, v) = kv.split_once('=').expect("--option NAME=VALUE");
+                let v = if let Ok(i) = v.parse::<i32>() {
+                    myofmu_nlp::OptionValue::Int(i)
+                } else if let Ok(x) = v.parse::<f64>() {
+                    myofmu_nlp::OptionValue::Num(x)
+                } else {
+                    myofmu_nlp::OptionValue::Str(v.into())
+                };
+                p.ipopt_options.push((k.into(), v));
+            }
             n => grids.push(n.parse::<usize>().expect("a node count")),
         }
     }
     if grids.is_empty() {
         grids = vec![10, 30];
     }
+    let first = p.smoothing.clone();
     for nodes in grids {
         p.nodes = nodes;
-        let k = kick::optimize(&model, &p).expect("a kick");
-        println!(
-            "N = {nodes}: {:?}, t_f = {:.4} s, ankle +{:.4} m, hip {:.2} deg, knee {:.2} deg; \
+        p.warm_start = None;
+        let last = *first.last().unwrap_or(&None);
+        for (i, stage) in std::iter::once(last)
+            .chain(then.iter().cloned())
+            .enumerate()
+        {
+            p.smoothing = if i == 0 { first.clone() } else { vec![stage] };
+            let k = kick::optimize(&model, &p).expect("a kick");
+            println!("smoothing {stage:?}:");
+            println!(
+                "N = {nodes}: {:?}, t_f = {:.4} s, ankle +{:.4} m, hip {:.2} deg, knee {:.2} deg; \
              {} variables, {} constraints, {} Jacobian nonzeros, {} iterations, {:.2} s",
-            k.status,
-            k.final_time,
-            k.ankle_height,
-            k.final_posture[0].to_degrees(),
-            k.final_posture[1].to_degrees(),
-            k.variables,
-            k.constraints,
-            k.jacobian_nonzeros,
-            k.iterations,
-            k.solve_time.as_secs_f64()
-        );
-        let mut leg = kick::kick_leg(&model, p.tendon).expect("the leg");
-        match kick::resimulate(&mut leg, &k.trajectory, 1e-10) {
+                k.status,
+                k.final_time,
+                k.ankle_height,
+                k.final_posture[0].to_degrees(),
+                k.final_posture[1].to_degrees(),
+                k.variables,
+                k.constraints,
+                k.jacobian_nonzeros,
+                k.iterations,
+                k.solve_time.as_secs_f64()
+            );
+            let mut leg = kick::kick_leg(&model, p.tendon).expect("the leg");
+            match kick::resimulate(&mut leg, &k.trajectory, 1e-10) {
             Ok(xf) => println!(
                 "        re-simulated: ankle +{:.4} m ({:+.1} mm), hip {:+.2e} rad, knee {:+.2e} rad off",
                 kick::ankle_height(&mut leg, &xf[..2]),
@@ -62,6 +92,16 @@ fn main() {
                 xf[1] - k.final_posture[1]
             ),
             Err(e) => println!("        re-simulation failed: {e:?}"),
+        }
+            let mut smooth = kick::kick_leg(&model, p.tendon).expect("the leg");
+            smooth.set_activation_smoothing(stage);
+            if let Ok(xf) = kick::resimulate(&mut smooth, &k.trajectory, 1e-10) {
+                println!(
+                    "        re-simulated with the optimiser's activation dynamics: {:+.1} mm",
+                    1e3 * (kick::ankle_height(&mut smooth, &xf[..2]) - k.ankle_height)
+                );
+            }
+            p.warm_start = Some(k.trajectory.clone());
         }
     }
 }

@@ -106,15 +106,26 @@ pub struct KickProblem {
     /// Per driven muscle, the scale of its active force (what fatigue leaves; 1 fresh), in
     /// the order of [`FreeLeg::driven`]. Empty: all fresh.
     pub active_scale: Vec<f64>,
-    /// IPOPT's tolerance.
+    /// IPOPT's tolerance (`tol`).
     pub tolerance: f64,
+    /// IPOPT's `acceptable_tol`: met for 10 iterations in a row, with the constraints within
+    /// a tenth of `tolerance`, it ends the solve as acceptable. The optimality error of the
+    /// kick stalls near 1e-3 under the quasi-Newton Hessian while t_f and the feasibility have
+    /// converged (the excitations of muscles that barely matter keep moving).
+    pub acceptable_tolerance: f64,
     /// The weight of the excitations' effort beside the final time
     /// ([`Objective::FinalTime`]).
     pub effort_weight: f64,
     /// The activation dynamics' switch blended for the optimiser
-    /// ([`FreeLeg::set_activation_smoothing`]); `None`: Thelen's exact switch.
-    pub activation_smoothing: Option<f64>,
+    /// ([`FreeLeg::set_activation_smoothing`]), stage by stage, each solve starting from the
+    /// last; `None`: Thelen's exact switch. The default, 50 then 500: the first converges
+    /// from the straight-line guess, the second (within 0.2 mm of Thelen's dynamics on
+    /// re-simulation) from the first in half the iterations. Thelen's exact switch itself
+    /// stalls the solve (its kink at `u = a`).
+    pub smoothing: Vec<Option<f64>>,
     pub max_iterations: u32,
+    /// More IPOPT options, set last.
+    pub ipopt_options: Vec<(String, myofmu_nlp::OptionValue)>,
     /// IPOPT's output, 0 silent.
     pub print_level: i32,
     /// A solution to start from (the previous kick, a coarser grid), resampled to the nodes.
@@ -128,10 +139,12 @@ impl Default for KickProblem {
             tendon: TendonModel::Rigid,
             target: Target::AnkleHeight(DEFAULT_HEIGHT),
             active_scale: Vec::new(),
-            tolerance: 1e-8,
+            tolerance: 1e-6,
+            acceptable_tolerance: 1e-2,
             effort_weight: 1e-3,
-            activation_smoothing: Some(50.0),
+            smoothing: vec![Some(50.0), Some(500.0)],
             max_iterations: 3000,
+            ipopt_options: Vec::new(),
             print_level: 0,
             warm_start: None,
         }
@@ -265,8 +278,30 @@ pub fn resample(t: &Trajectory, nodes: usize) -> Trajectory {
     out
 }
 
-/// Optimises the kick on `model`.
+/// Optimises the kick on `model`: each stage of `p.smoothing` from the last one's solution;
+/// the iterations and times are the stages' sums.
 pub fn optimize(model: &Model, p: &KickProblem) -> Result<Kick, String> {
+    let stages = if p.smoothing.is_empty() {
+        vec![None]
+    } else {
+        p.smoothing.clone()
+    };
+    let mut stage = p.clone();
+    let mut done: Option<Kick> = None;
+    for s in stages {
+        stage.smoothing = vec![s];
+        let mut k = optimize_stage(model, &stage, s)?;
+        if let Some(d) = &done {
+            k.iterations += d.iterations;
+            k.solve_time += d.solve_time;
+        }
+        stage.warm_start = Some(k.trajectory.clone());
+        done = Some(k);
+    }
+    Ok(done.expect("one stage at least"))
+}
+
+fn optimize_stage(model: &Model, p: &KickProblem, smoothing: Option<f64>) -> Result<Kick, String> {
     let mut leg = kick_leg(model, p.tendon).map_err(|e| e.0)?;
     if !p.active_scale.is_empty() {
         if p.active_scale.len() != leg.n_muscles() {
@@ -278,7 +313,7 @@ pub fn optimize(model: &Model, p: &KickProblem) -> Result<Kick, String> {
         }
         leg.set_active_scale(&p.active_scale);
     }
-    leg.set_activation_smoothing(p.activation_smoothing);
+    leg.set_activation_smoothing(smoothing);
     let x0 = start_state(&mut leg);
     let ankle = ankle_body(&leg)?;
     let zero = leg.point(&START, ankle, &[0.0; 3])[1];
@@ -311,6 +346,7 @@ pub fn optimize(model: &Model, p: &KickProblem) -> Result<Kick, String> {
         final_time: (0.05, 2.0),
     };
     let first = match &p.warm_start {
+        Some(t) if t.n_state == nx && t.n_control == nu && t.time.len() == p.nodes => t.clone(),
         Some(t) if t.n_state == nx && t.n_control == nu => resample(t, p.nodes),
         _ => guess(&leg, &x0, p.target, p.nodes),
     };
@@ -331,8 +367,20 @@ pub fn optimize(model: &Model, p: &KickProblem) -> Result<Kick, String> {
     );
     let settings = myofmu_nlp::Settings {
         tolerance: p.tolerance,
+        acceptable_tolerance: p.acceptable_tolerance,
         print_level: p.print_level,
         max_iterations: p.max_iterations,
+        extra: vec![
+            // "Acceptable" only with the dynamics met as tightly as the solution itself.
+            (
+                "acceptable_constr_viol_tol".into(),
+                myofmu_nlp::OptionValue::Num(0.1 * p.tolerance.max(1e-9)),
+            ),
+            ("acceptable_iter".into(), myofmu_nlp::OptionValue::Int(10)),
+        ]
+        .into_iter()
+        .chain(p.ipopt_options.iter().cloned())
+        .collect(),
         ..myofmu_nlp::Settings::default()
     };
     let (n_var, n_con) = (

@@ -17,7 +17,7 @@ fn myofmu(args: &[&str]) -> (i32, String, String) {
     )
 }
 
-const COMMANDS: [&str; 4] = ["import", "scale", "run", "describe"];
+const COMMANDS: [&str; 5] = ["import", "scale", "run", "optimize", "describe"];
 
 #[test]
 fn help_is_on_stdout_with_exit_code_0() {

@@ -4,4 +4,5 @@ myofmu_test_support::install_alloc_counter!();
 
 mod cli_help;
 mod cli_import;
+mod cli_optimize;
 mod cli_run;

@@ -1,0 +1,333 @@
+//! `myofmu optimize kick`: the time-optimal kick by direct collocation of the leg's forward
+//! dynamics (myofmu-optimize), into OpenSim Storage files and a figure.
+use myofmu::model::{Model, PELVIS_DOF};
+use myofmu::muscle::TendonModel;
+use myofmu_opensim::storage::Storage;
+use myofmu_optimize::collocation::Trajectory;
+use myofmu_optimize::kick::{self, Kick, KickProblem, Target};
+use std::path::{Path, PathBuf};
+
+#[derive(clap::Args, Debug)]
+pub struct OptimizeArgs {
+    #[command(subcommand)]
+    problem: Problem,
+}
+
+#[derive(clap::Subcommand, Debug)]
+enum Problem {
+    /// The time-optimal kick (paper 002) from paper 000's start, hip flexion and knee free
+    ///
+    /// From rest at hip extension 15 degrees and knee flexion 40 degrees (scripts/kick.py's
+    /// start), the muscles relaxed, reach the target in the least time: by default the ankle
+    /// joint centre 0.6 m above its start (the greedy kick of paper 000 reaches it too), or a
+    /// posture. Writes DIR/kick_states.sto, DIR/kick_controls.sto and DIR/kick.svg; prints
+    /// `t_f = <seconds> s` with the final posture, the program's size, iterations and time.
+    Kick(KickArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct KickArgs {
+    /// Collocation nodes
+    #[arg(long, default_value_t = 30, value_name = "N")]
+    nodes: usize,
+    /// 0 rigid tendon, 1 compliant (the fiber lengths are states)
+    #[arg(long, default_value_t = 0, value_name = "0|1")]
+    tendon: u8,
+    /// The target: the ankle this high above its start (m)
+    #[arg(
+        long,
+        value_name = "M",
+        conflicts_with = "posture",
+        allow_hyphen_values = true
+    )]
+    height: Option<f64>,
+    /// The target: hip flexion and knee angle (degrees, the model's signs: knee negative in
+    /// flexion), e.g. 90,0 for paper 000's kicked posture
+    #[arg(long, value_name = "HIP,KNEE", allow_hyphen_values = true)]
+    posture: Option<String>,
+    /// The optimiser's blending of the activation dynamics' switch, stage by stage, each
+    /// solve from the last (0: Thelen's exact switch, which stalls IPOPT)
+    #[arg(long, default_value = "50,500", value_name = "B,...")]
+    smoothing: String,
+    /// IPOPT's iteration limit
+    #[arg(long, default_value_t = 3000, value_name = "K")]
+    iterations: u32,
+    /// The output directory
+    #[arg(short = 'o', long = "output", value_name = "DIR")]
+    out: PathBuf,
+}
+
+pub fn optimize(a: OptimizeArgs) -> Result<(), String> {
+    match a.problem {
+        Problem::Kick(k) => kick_command(k),
+    }
+}
+
+fn kick_command(a: KickArgs) -> Result<(), String> {
+    if a.nodes < 3 {
+        return Err(format!("--nodes {}: at least 3", a.nodes));
+    }
+    let target = match (&a.height, &a.posture) {
+        (Some(h), _) => Target::AnkleHeight(*h),
+        (None, Some(p)) => {
+            let v: Vec<f64> = p
+                .split(',')
+                .map(|s| s.trim().parse::<f64>().map(f64::to_radians))
+                .collect::<Result<_, _>>()
+                .map_err(|e| format!("--posture {p}: {e}"))?;
+            match v[..] {
+                [hip, knee] => Target::Posture([hip, knee]),
+                _ => return Err(format!("--posture {p}: two angles, HIP,KNEE")),
+            }
+        }
+        (None, None) => Target::AnkleHeight(kick::DEFAULT_HEIGHT),
+    };
+    let tendon = match a.tendon {
+        0 => TendonModel::Rigid,
+        1 => TendonModel::Compliant,
+        t => return Err(format!("--tendon {t}: 0 (rigid) or 1 (compliant)")),
+    };
+    let smoothing = a
+        .smoothing
+        .split(',')
+        .map(|s| match s.trim().parse::<f64>() {
+            Ok(0.0) => Ok(None),
+            Ok(b) if b > 0.0 && b.is_finite() => Ok(Some(b)),
+            _ => Err(format!(
+                "--smoothing {}: blendings > 0, or 0 for none",
+                a.smoothing
+            )),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let model = Model::from_json(myofmu::fmu::EMBEDDED_MODEL)?;
+    let p = KickProblem {
+        smoothing,
+        nodes: a.nodes,
+        tendon,
+        target,
+        max_iterations: a.iterations,
+        ..KickProblem::default()
+    };
+    let k = kick::optimize(&model, &p)?;
+    std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
+    let leg = kick::kick_leg(&model, tendon).map_err(|e| e.0)?;
+    write(
+        &a.out.join("kick_states.sto"),
+        &states(&model, &leg, &k),
+        "optimal kick: states",
+    )?;
+    write(
+        &a.out.join("kick_controls.sto"),
+        &controls(&model, &k),
+        "optimal kick: excitations, linear between the rows",
+    )?;
+    let svg = a.out.join("kick.svg");
+    std::fs::write(&svg, figure(&model, &k)).map_err(|e| format!("{}: {e}", svg.display()))?;
+    println!(
+        "t_f = {:.4} s: hip flexion {:.2} deg, knee {:.2} deg, ankle +{:.4} m; {:?}; \
+         {} variables, {} constraints, {} Jacobian nonzeros, {} iterations, {:.2} s",
+        k.final_time,
+        k.final_posture[0].to_degrees(),
+        k.final_posture[1].to_degrees(),
+        k.ankle_height,
+        k.status,
+        k.variables,
+        k.constraints,
+        k.jacobian_nonzeros,
+        k.iterations,
+        k.solve_time.as_secs_f64()
+    );
+    eprintln!(
+        "wrote {}/kick_states.sto, kick_controls.sto, kick.svg",
+        a.out.display()
+    );
+    if k.status.is_acceptable() {
+        Ok(())
+    } else {
+        Err(format!(
+            "IPOPT ended with {:?}: the trajectory written is its last iterate",
+            k.status
+        ))
+    }
+}
+
+fn write(path: &Path, s: &Storage, description: &str) -> Result<(), String> {
+    std::fs::write(path, s.to_text(description)).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Nodes and midpoints in time order: `(time, state)`.
+fn samples(t: &Trajectory) -> Vec<(f64, &[f64])> {
+    let n = t.time.len();
+    let h = t.final_time() / (n - 1) as f64;
+    let mut v = Vec::with_capacity(2 * n - 1);
+    for k in 0..n {
+        v.push((t.time[k], t.state_at(k)));
+        if k + 1 < n {
+            v.push((
+                t.time[k] + 0.5 * h,
+                &t.mid_state[k * t.n_state..(k + 1) * t.n_state],
+            ));
+        }
+    }
+    v
+}
+
+/// time; `q.<coord>`, `qd.<coord>` of every leg coordinate; `activation.<muscle>` of every
+/// muscle (those not driven at their minimum, as they start).
+fn states(model: &Model, leg: &myofmu_optimize::FreeLeg, k: &Kick) -> Storage {
+    let legc = &model.coordinates[PELVIS_DOF..];
+    let mut labels = vec!["time".to_string()];
+    labels.extend(legc.iter().map(|c| format!("q.{}", c.name)));
+    labels.extend(legc.iter().map(|c| format!("qd.{}", c.name)));
+    labels.extend(
+        model
+            .muscles
+            .iter()
+            .map(|m| format!("activation.{}", m.name)),
+    );
+    let nf = leg.n_free();
+    let a0 = leg.activation_start();
+    let thelen = model.thelen_models();
+    let rows = samples(&k.trajectory)
+        .into_iter()
+        .map(|(t, x)| {
+            let mut r = vec![t];
+            let mut q = vec![0.0; legc.len()];
+            let mut qd = vec![0.0; legc.len()];
+            for (j, &c) in leg.free().iter().enumerate() {
+                q[c] = x[j];
+                qd[c] = x[nf + j];
+            }
+            r.extend(q);
+            r.extend(qd);
+            for (i, th) in thelen.iter().enumerate() {
+                r.push(match k.driven.iter().position(|&d| d == i) {
+                    Some(j) => x[a0 + j],
+                    None => th.minimum_activation,
+                });
+            }
+            r
+        })
+        .collect();
+    Storage {
+        name: "kick_states".into(),
+        labels,
+        rows,
+        ..Storage::default()
+    }
+}
+
+/// time; `excitation.<muscle>` of every muscle at the nodes (those not driven at 0.01).
+fn controls(model: &Model, k: &Kick) -> Storage {
+    let mut labels = vec!["time".to_string()];
+    labels.extend(
+        model
+            .muscles
+            .iter()
+            .map(|m| format!("excitation.{}", m.name)),
+    );
+    let t = &k.trajectory;
+    let rows = (0..t.time.len())
+        .map(|n| {
+            let u = t.control_at(n);
+            let mut r = vec![t.time[n]];
+            for i in 0..model.muscles.len() {
+                r.push(match k.driven.iter().position(|&d| d == i) {
+                    Some(j) => u[j],
+                    None => 0.01,
+                });
+            }
+            r
+        })
+        .collect();
+    Storage {
+        name: "kick_controls".into(),
+        labels,
+        rows,
+        ..Storage::default()
+    }
+}
+
+/// Paper 002's Figs. 10-11 as an SVG: hip flexion and knee angle over time above, the
+/// driven muscles' excitations below.
+fn figure(model: &Model, k: &Kick) -> String {
+    use std::fmt::Write;
+    let (w, h, pad) = (720.0, 260.0, 50.0);
+    let t = &k.trajectory;
+    let tf = t.final_time().max(1e-9);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "<svg xmlns='http://www.w3.org/2000/svg' width='{w}' height='{}' font-family='sans-serif' font-size='12'>",
+        2.0 * h + 40.0
+    );
+    let panel = |s: &mut String, y0: f64, title: &str, lo: f64, hi: f64, unit: &str| {
+        let _ = write!(
+            s,
+            "<rect x='{pad}' y='{}' width='{}' height='{}' fill='none' stroke='#444'/>\n\
+             <text x='{pad}' y='{}'>{title}</text>\n\
+             <text x='5' y='{}'>{hi:.0}{unit}</text><text x='5' y='{}'>{lo:.0}{unit}</text>\n",
+            y0 + 20.0,
+            w - 2.0 * pad,
+            h - 40.0,
+            y0 + 15.0,
+            y0 + 30.0,
+            y0 + h - 20.0
+        );
+    };
+    let xs = |time: f64| pad + (w - 2.0 * pad) * time / tf;
+    // Angles (degrees).
+    let samples = samples(t);
+    let (lo, hi) = (-60.0, 120.0);
+    panel(
+        &mut s,
+        0.0,
+        &format!(
+            "hip flexion (blue), knee angle (red); t_f = {:.3} s",
+            k.final_time
+        ),
+        lo,
+        hi,
+        "°",
+    );
+    let ys =
+        |v: f64, y0: f64, lo: f64, hi: f64| y0 + 20.0 + (h - 40.0) * (1.0 - (v - lo) / (hi - lo));
+    for (j, colour) in [(0, "#1f77b4"), (1, "#d62728")] {
+        let pts: Vec<String> = samples
+            .iter()
+            .map(|(time, x)| format!("{:.1},{:.1}", xs(*time), ys(x[j].to_degrees(), 0.0, lo, hi)))
+            .collect();
+        let _ = writeln!(
+            s,
+            "<polyline fill='none' stroke='{colour}' stroke-width='2' points='{}'/>",
+            pts.join(" ")
+        );
+    }
+    // Excitations.
+    panel(&mut s, h, "excitations of the driven muscles", 0.0, 1.0, "");
+    for (j, &m) in k.driven.iter().enumerate() {
+        let hue = 360.0 * j as f64 / k.driven.len() as f64;
+        let pts: Vec<String> = (0..t.time.len())
+            .map(|n| {
+                format!(
+                    "{:.1},{:.1}",
+                    xs(t.time[n]),
+                    ys(t.control_at(n)[j], h, 0.0, 1.0)
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "<polyline fill='none' stroke='hsl({hue:.0},70%,45%)' stroke-width='1' points='{}'>\
+             <title>{}</title></polyline>",
+            pts.join(" "),
+            model.muscles[m].name
+        );
+    }
+    let _ = writeln!(
+        s,
+        "<text x='{pad}' y='{}'>time (s), 0 to {tf:.3}</text>\n</svg>",
+        2.0 * h + 30.0
+    );
+    s
+}

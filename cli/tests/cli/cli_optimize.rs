@@ -1,0 +1,98 @@
+//! `myofmu optimize kick`: its files (OpenSim Storage, every leg coordinate and muscle), its
+//! line, and its refusals. The optimum itself is checked in optimize/ (and the example
+//! prints the grids' figures); here a few iterations on a coarse grid, which do not
+//! converge: the command says so (exit code 2, as every failing command) and still writes
+//! the last iterate.
+use myofmu::model::Model;
+use myofmu_opensim::storage::Storage;
+use std::process::Command;
+
+fn myofmu(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_myofmu"))
+        .args(args)
+        .output()
+        .expect("the myofmu binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn kick_writes_states_controls_and_figure() {
+    let dir = std::env::temp_dir().join(format!("myofmu-optimize-{}", std::process::id()));
+    let d = dir.to_str().unwrap();
+    let (code, out, err) = myofmu(&[
+        "optimize",
+        "kick",
+        "--nodes",
+        "4",
+        "--iterations",
+        "3",
+        "-o",
+        d,
+    ]);
+    assert_eq!(code, 2, "3 iterations do not converge: {out} {err}");
+    assert!(err.contains("MaximumIterationsExceeded"), "{err}");
+    assert!(
+        out.starts_with("t_f = ") && out.contains("iterations"),
+        "{out}"
+    );
+    let model = Model::from_json(myofmu::fmu::EMBEDDED_MODEL).unwrap();
+    let states = Storage::read(&dir.join("kick_states.sto")).unwrap();
+    // Nodes and midpoints.
+    assert_eq!(states.rows.len(), 7);
+    for c in &model.coordinates[6..] {
+        assert!(
+            states.index(&format!("q.{}", c.name)).is_some(),
+            "q.{}",
+            c.name
+        );
+        assert!(
+            states.index(&format!("qd.{}", c.name)).is_some(),
+            "qd.{}",
+            c.name
+        );
+    }
+    for m in &model.muscles {
+        assert!(states.index(&format!("activation.{}", m.name)).is_some());
+    }
+    let q = states.column("q.hip_flexion_r").unwrap();
+    assert!(
+        (q[0] + 15f64.to_radians()).abs() < 1e-12,
+        "starts at hip extension 15 deg: {}",
+        q[0]
+    );
+    let controls = Storage::read(&dir.join("kick_controls.sto")).unwrap();
+    assert_eq!(controls.rows.len(), 4);
+    for m in &model.muscles {
+        let u = controls.column(&format!("excitation.{}", m.name)).unwrap();
+        assert!(
+            u.iter().all(|v| (0.01..=1.0).contains(v)),
+            "{}: {u:?}",
+            m.name
+        );
+    }
+    let svg = std::fs::read_to_string(dir.join("kick.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn kick_refuses_bad_arguments() {
+    let d = std::env::temp_dir().join("myofmu-optimize-refused");
+    let d = d.to_str().unwrap();
+    for (args, says) in [
+        (&["--tendon", "2"][..], "--tendon 2"),
+        (&["--posture", "90"], "--posture 90"),
+        (&["--nodes", "2"], "--nodes 2"),
+        (&["--smoothing", "50,-1"], "--smoothing 50,-1"),
+    ] {
+        let mut a = vec!["optimize", "kick", "-o", d];
+        a.extend_from_slice(args);
+        let (code, _, err) = myofmu(&a);
+        assert_ne!(code, 0, "{args:?}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+}

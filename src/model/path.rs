@@ -19,7 +19,14 @@ use nalgebra::Vector3;
 /// the range.
 fn moving_component(model: &Model, c: usize, f: &Function, q: &[f64]) -> (f64, f64) {
     let [lo, hi] = model.coordinates[c].range;
-    (f.value(q[c].clamp(lo, hi)), f.eval(q[c]).df)
+    let x = q[c];
+    if x >= lo && x <= hi {
+        // Inside the range the clamp is `x` itself: one evaluation for both.
+        let e = f.eval(x);
+        (e.f, e.df)
+    } else {
+        (f.value(x.clamp(lo, hi)), f.eval(x).df)
+    }
 }
 
 /// Slack allowed at ConditionalPathPoint range ends (OpenSim's `isActive`).
@@ -123,20 +130,20 @@ impl Model {
 /// The ground-frame derivative of a path point's location within its body with respect to
 /// the leg coordinates its components follow (a MovingPathPoint's): up to three pairs
 /// (leg coordinate index, dp/dq), `usize::MAX` where a component follows none.
-type LocalMotion = [(usize, Vector3<f64>); 3];
+pub(crate) type LocalMotion = [(usize, Vector3<f64>); 3];
 
 const NO_MOTION: LocalMotion = [(usize::MAX, Vector3::new(0.0, 0.0, 0.0)); 3];
 
-/// A path point's body, ground position and [`LocalMotion`]; None for a ConditionalPathPoint
-/// out of its range (after [`Model::kinematics`]).
+/// A path point's body, ground position and [`LocalMotion`] (None for a point fixed on its
+/// body); None for a ConditionalPathPoint out of its range (after [`Model::kinematics`]).
 fn active_point(
     model: &Model,
     ws: &Workspace,
     pp: &PathPoint,
     q: &[f64],
-) -> Option<(usize, Vector3<f64>, LocalMotion)> {
+) -> Option<(usize, Vector3<f64>, Option<LocalMotion>)> {
     let (body, local, motion) = match pp {
-        PathPoint::Fixed { body, location } => (*body, v3(location), NO_MOTION),
+        PathPoint::Fixed { body, location } => (*body, v3(location), None),
         PathPoint::Conditional {
             body,
             location,
@@ -146,7 +153,7 @@ fn active_point(
             if !conditional_active(q[*coordinate], *range) {
                 return None;
             }
-            (*body, v3(location), NO_MOTION)
+            (*body, v3(location), None)
         }
         PathPoint::Moving { body, location } => {
             let rot = &ws.bodies[*body].rot;
@@ -164,7 +171,7 @@ fn active_point(
                     None => s[k] = f.value(0.0),
                 }
             }
-            (*body, s, motion)
+            (*body, s, Some(motion))
         }
     };
     let b = &ws.bodies[body];
@@ -172,12 +179,13 @@ fn active_point(
 }
 
 /// One muscle's path at the current kinematics: its length, the part of its lengthening speed
-/// the bodies' rigid motion gives (`-Σ_p g_p · v_p`), and the moment arms its
-/// MovingPathPoints' motion on their bodies gives (`Σ_p g_p · dp/dq_c` over those); leaves in
-/// `ws.pulled` the bodies its points lie on (the pelvis left out: its coordinates move every
-/// point rigidly) and in `ws.body_pull` their unit-tension pulls, force and moment about each
-/// body's origin. `g_p = u_p - u_(p-1)`, the unit vectors of the segments after and before
-/// point `p` (zero past the ends and for a zero-length segment).
+/// the bodies' rigid motion gives (`-Σ_p g_p · v_p`, summed per body as `-(v_b · F_b + ω_b ·
+/// M_b)` from the body's pull), and the moment arms its MovingPathPoints' motion on their
+/// bodies gives (`Σ_p g_p · dp/dq_c` over those); leaves in `ws.pulled` the bodies its points
+/// lie on (the pelvis left out: its coordinates move every point rigidly) and in
+/// `ws.body_pull` their unit-tension pulls, force and moment about each body's origin.
+/// `g_p = u_p - u_(p-1)`, the unit vectors of the segments after and before point `p` (zero
+/// past the ends and for a zero-length segment).
 fn gather_pulls(
     model: &Model,
     ws: &mut Workspace,
@@ -186,22 +194,29 @@ fn gather_pulls(
 ) -> (f64, f64, [f64; MAX_LEG]) {
     ws.points.clear();
     ws.point_body.clear();
+    // Only the MovingPathPoints' motion is recorded, with the index of their point.
     ws.point_motion.clear();
     for pp in &muscle.path {
         if let Some((body, p, motion)) = active_point(model, ws, pp, q) {
+            if let Some(motion) = motion {
+                ws.point_motion.push((ws.points.len(), motion));
+            }
             ws.points.push(p);
             ws.point_body.push(body);
-            ws.point_motion.push(motion);
         }
     }
     ws.pulled.clear();
     let np = ws.points.len();
+    let (points, point_body) = (&ws.points[..np], &ws.point_body[..np]);
     let mut moving = [0.0; MAX_LEG];
-    let (mut length, mut rigid_speed) = (0.0, 0.0);
+    let mut length = 0.0;
     let mut u_before = Vector3::zeros();
+    let mut next_motion = 0;
+    // The pelvis's pull, for the rigid speed alone.
+    let mut pelvis_pull = (Vector3::zeros(), Vector3::zeros());
     for s in 0..np {
         let u = if s + 1 < np {
-            let seg = ws.points[s + 1] - ws.points[s];
+            let seg = points[s + 1] - points[s];
             let l = seg.norm();
             length += l;
             if l > 0.0 {
@@ -214,23 +229,36 @@ fn gather_pulls(
         };
         let g = u - u_before;
         u_before = u;
-        for &(c, d) in &ws.point_motion[s] {
-            if c != usize::MAX {
-                moving[c] += g.dot(&d);
+        if let Some((at, motion)) = ws.point_motion.get(next_motion) {
+            if *at == s {
+                for &(c, d) in motion {
+                    if c != usize::MAX {
+                        moving[c] += g.dot(&d);
+                    }
+                }
+                next_motion += 1;
             }
         }
-        let b = ws.point_body[s];
-        let st = &ws.bodies[b];
-        let arm = ws.points[s] - st.pos;
-        rigid_speed -= g.dot(&(st.vel + st.omega.cross(&arm)));
-        if b > 0 {
+        let b = point_body[s];
+        let arm = points[s] - ws.bodies[b].pos;
+        let pull = if b > 0 {
             if !ws.pulled.contains(&b) {
                 ws.body_pull[b] = (Vector3::zeros(), Vector3::zeros());
                 ws.pulled.push(b);
             }
-            ws.body_pull[b].0 += g;
-            ws.body_pull[b].1 += arm.cross(&g);
-        }
+            &mut ws.body_pull[b]
+        } else {
+            &mut pelvis_pull
+        };
+        pull.0 += g;
+        pull.1 += arm.cross(&g);
+    }
+    // `-Σ_p g_p · (v_b + ω_b × arm_p)` of each body's points.
+    let pelvis = &ws.bodies[0];
+    let mut rigid_speed = -(pelvis.vel.dot(&pelvis_pull.0) + pelvis.omega.dot(&pelvis_pull.1));
+    for &b in &ws.pulled {
+        let (st, (f, m)) = (&ws.bodies[b], &ws.body_pull[b]);
+        rigid_speed -= st.vel.dot(f) + st.omega.dot(m);
     }
     (length, rigid_speed, moving)
 }
@@ -294,6 +322,7 @@ impl Model {
             ws.length[mi] = length;
             ws.speed[mi] = rigid_speed - moving_speed;
             ws.moving_arm[mi * nl..(mi + 1) * nl].copy_from_slice(&moving[..nl]);
+            ws.has_moving[mi] = !ws.point_motion.is_empty();
             ws.pull_start[mi] = at;
             for &b in &ws.pulled {
                 ws.pulls[at] = (b, ws.body_pull[b].0, ws.body_pull[b].1);
@@ -318,8 +347,11 @@ impl Model {
             .iter_mut()
             .for_each(|p| *p = (Vector3::zeros(), Vector3::zeros()));
         for (mi, &f) in tension.iter().enumerate() {
-            for (t, r) in tau.iter_mut().zip(&ws.moving_arm[mi * nl..(mi + 1) * nl]) {
-                *t += r * f;
+            // Zero without a MovingPathPoint: nothing to add.
+            if ws.has_moving[mi] {
+                for (t, r) in tau.iter_mut().zip(&ws.moving_arm[mi * nl..(mi + 1) * nl]) {
+                    *t += r * f;
+                }
             }
             for &(b, pf, pm) in &ws.pulls[ws.pull_start[mi]..ws.pull_start[mi + 1]] {
                 ws.body_pull[b].0 += f * pf;

@@ -76,10 +76,10 @@ pub struct Workspace {
     pub(crate) pull_force: Vec<Vector3<f64>>,
     pub(crate) pull_moment: Vec<Vector3<f64>>,
     pub(crate) point_jac: Vec<[Vector3<f64>; MAX_LEG]>,
-    /// Scratch of `muscle_paths`: each active point's motion on its body (MovingPathPoints),
-    /// the bodies the muscle's active points lie on, and per body the pull (force, moment
+    /// Scratch of `muscle_paths`: the motion on its body of each active MovingPathPoint (with
+    /// the index of its point among the active ones), the bodies the muscle's active points lie on, and per body the pull (force, moment
     /// about its origin) of a unit tension.
-    pub(crate) point_motion: Vec<[(usize, Vector3<f64>); 3]>,
+    pub(crate) point_motion: Vec<(usize, super::path::LocalMotion)>,
     pub(crate) pulled: Vec<usize>,
     pub(crate) body_pull: Vec<(Vector3<f64>, Vector3<f64>)>,
     /// `muscle_path_pulls`' record for `muscle_generalized_forces`: per muscle its pulls
@@ -89,6 +89,8 @@ pub struct Workspace {
     pub(crate) pulls: Vec<(usize, Vector3<f64>, Vector3<f64>)>,
     pub(crate) pull_start: Vec<usize>,
     pub(crate) moving_arm: Vec<f64>,
+    /// Whether muscle `i` has an active MovingPathPoint (else its `moving_arm` is zero).
+    pub(crate) has_moving: Vec<bool>,
     pub(crate) dldq: Vec<f64>,
     /// Scratch for inverse dynamics: force and moment (about the joint's M origin) each body's
     /// subtree needs.
@@ -138,6 +140,7 @@ impl Workspace {
             ],
             pull_start: vec![0; nm + 1],
             moving_arm: vec![0.0; nm * nl],
+            has_moving: vec![false; nm],
             dldq: vec![0.0; nl],
             force: vec![Vector3::zeros(); nb],
             moment: vec![Vector3::zeros(); nb],

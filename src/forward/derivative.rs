@@ -44,10 +44,7 @@ pub fn state_derivative(
         // Fatigue leaves `k` of the active force: at a given activation, as a lower one.
         let k = inputs.active_scale[i];
         fws.force[i] = match sys.tendon {
-            TendonModel::Rigid => {
-                k * th.clamp_activation(a) * th.rigid_max_active_force(lmt, vmt)
-                    + th.rigid_passive_force(lmt)
-            }
+            TendonModel::Rigid => th.rigid_force(k * th.clamp_activation(a), lmt, vmt),
             TendonModel::Compliant => {
                 let a = if k == 1.0 {
                     a

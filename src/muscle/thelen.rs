@@ -246,6 +246,27 @@ impl Thelen {
         }
     }
 
+    /// The rigid-tendon force of a muscle at `scale` times full activation:
+    /// `scale * rigid_max_active_force(lmt, vmt) + rigid_passive_force(lmt)`, bit for bit, the
+    /// fiber's length and pennation computed once for both (the forward simulation's).
+    pub fn rigid_force(&self, scale: f64, lmt: f64, vmt: f64) -> f64 {
+        let f = self.rigid_fiber(lmt, vmt);
+        let active = if f.valid {
+            self.active_fiber_force_along_tendon(1.0, f.length, f.velocity)
+        } else {
+            0.0
+        };
+        // `rigid_fiber(lmt, 0.0).valid`: the length alone.
+        let passive = if f.length > self.pennation.minimum_fiber_length && f.length.is_finite() {
+            self.max_isometric_force
+                * self.passive.force(f.length / self.optimal_fiber_length)
+                * f.cos_pennation
+        } else {
+            0.0
+        };
+        scale * active + passive
+    }
+
     /// Rigid-tendon bounds: activation times the full-activation active force, at
     /// `minimum_activation` and 1, scaled by `strength`.
     pub fn rigid_bounds(&self, lmt: f64, vmt: f64, strength: f64) -> ForceBounds {

@@ -25,8 +25,14 @@ use myofmu::muscle::{TendonModel, Thelen};
 use myofmu::solver::{DormandPrince, OdeSettings, OdeStatus};
 
 /// Our integrator's tolerance (rtol = atol): the FMU's default `forward_tolerance`, so the
-/// default is what is held to the issue's accuracy.
-const TOL: f64 = myofmu::leg::DEFAULT_FORWARD_TOLERANCE;
+/// default is what is held to the issue's accuracy; MYOFMU_FORWARD_TEST_TOL sets another, to
+/// find which tolerances still meet it (the speed section of docs/forward_dynamics.md).
+fn tol() -> f64 {
+    std::env::var("MYOFMU_FORWARD_TEST_TOL")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(myofmu::leg::DEFAULT_FORWARD_TOLERANCE)
+}
 const Q_TOL: f64 = 1e-5;
 const QD_TOL: f64 = 1e-4;
 const ACTIVATION_TOL: f64 = 1e-6;
@@ -332,16 +338,17 @@ fn check(case: &str) {
     let mut failed = vec![];
     let mut ours = None;
     for start in [Start::OurEquilibrium, Start::TheirFibers, Start::TheirState] {
-        let run = leg.run(&t, start, TOL);
+        let run = leg.run(&t, start, tol());
         let w = leg.compare(&t, &run);
         eprintln!(
             "{case}, {duration} s on a {} ms grid, from {}: OpenSim {their_wall:.2} wall s, \
-             ours {:.3} wall s ({} steps, {} evaluations, tolerance {TOL:e})",
+             ours {:.3} wall s ({} steps, {} evaluations, tolerance {:e})",
             1e3 * t.f(1, "time"),
             start.describe(),
             run.wall,
             run.steps,
-            run.evaluations
+            run.evaluations,
+            tol()
         );
         for (q, w) in QUANTITIES.iter().zip(&w) {
             eprintln!(
@@ -366,8 +373,9 @@ fn check(case: &str) {
     let fine = leg.run(&t, Start::OurEquilibrium, 1e-12);
     let (dq, dl, df) = spread(ours.as_ref().unwrap(), &fine, leg.sys().layout());
     eprintln!(
-        "{case}: ours at tolerance {TOL:e} against 1e-12 ({} steps): q {dq:.2e} rad, fiber \
+        "{case}: ours at tolerance {:e} against 1e-12 ({} steps): q {dq:.2e} rad, fiber \
          {dl:.2e} m, tendon force {df:.2e} N",
+        tol(),
         fine.steps
     );
     assert!(failed.is_empty(), "{case} beyond tolerance: {failed:?}");

@@ -17,7 +17,7 @@ pub struct OptimizeArgs {
 enum Problem {
     /// The time-optimal kick (paper 002) from paper 000's start, hip flexion and knee free
     ///
-    /// From rest at hip extension 15 degrees and knee flexion 40 degrees (scripts/kick.py's
+    /// From rest at hip extension 15 degrees and knee flexion 40 degrees (python/myofmu_tools/experiments/kick.py's
     /// start), the muscles relaxed, reach the target in the least time: by default the ankle
     /// joint centre 0.6 m above its start (the greedy kick of paper 000 reaches it too), or a
     /// posture. Writes DIR/kick_states.sto, DIR/kick_controls.sto and DIR/kick.svg; prints

@@ -34,34 +34,6 @@ pub trait Dynamics {
     fn control_pattern(&self) -> Vec<(usize, usize)>;
 }
 
-impl Dynamics for crate::FreeLeg {
-    fn n_state(&self) -> usize {
-        crate::FreeLeg::n_state(self)
-    }
-    fn n_control(&self) -> usize {
-        crate::FreeLeg::n_control(self)
-    }
-    fn derivative(&mut self, x: &[f64], u: &[f64], dx: &mut [f64]) -> bool {
-        crate::FreeLeg::derivative(self, x, u, dx)
-    }
-    fn jacobian(
-        &mut self,
-        x: &[f64],
-        u: &[f64],
-        dx: &mut [f64],
-        jx: &mut [f64],
-        ju: &mut [f64],
-    ) -> bool {
-        crate::FreeLeg::jacobian(self, x, u, dx, jx, ju)
-    }
-    fn state_pattern(&self) -> Vec<(usize, usize)> {
-        crate::FreeLeg::state_pattern(self)
-    }
-    fn control_pattern(&self) -> Vec<(usize, usize)> {
-        crate::FreeLeg::control_pattern(self)
-    }
-}
-
 /// Conditions on the final state, `g(x_N) = 0`.
 pub trait Terminal<D> {
     fn conditions(&self) -> usize;

@@ -22,6 +22,8 @@ use myofmu::forward::{state_derivative, ForwardLegWorkspace, Inputs, MuscleDrive
 use myofmu::model::{Model, PELVIS_DOF};
 use myofmu::muscle::{TendonModel, Thelen};
 
+use crate::collocation::Dynamics;
+
 /// The leg of a problem: which coordinates are free, which muscles are driven, and the
 /// scratch of its evaluations.
 pub struct FreeLeg {
@@ -177,12 +179,6 @@ impl FreeLeg {
     pub fn n_muscles(&self) -> usize {
         self.muscles.len()
     }
-    pub fn n_state(&self) -> usize {
-        self.x_work.len()
-    }
-    pub fn n_control(&self) -> usize {
-        self.muscles.len()
-    }
     /// Where the activations start in `x`.
     pub fn activation_start(&self) -> usize {
         2 * self.n_free()
@@ -225,22 +221,6 @@ impl FreeLeg {
         if self.tendon == TendonModel::Compliant {
             x[2 * nf + nm..].copy_from_slice(&full[lay.fiber()]);
         }
-    }
-
-    /// `dx = f(x, u)`; false where the dynamics cannot be evaluated (a singular mass matrix,
-    /// a non-finite result).
-    pub fn derivative(&mut self, x: &[f64], u: &[f64], dx: &mut [f64]) -> bool {
-        let ok = self.full_derivative(x, u);
-        let d = std::mem::take(&mut self.dx_full);
-        self.reduce(&d, dx);
-        self.dx_full = d;
-        if let Some(b) = self.smoothing {
-            let a0 = self.activation_start();
-            for (i, th) in self.muscles.iter().enumerate() {
-                dx[a0 + i] = smooth_activation(th, b, x[a0 + i], u[i]).0;
-            }
-        }
-        ok && dx.iter().all(|v| v.is_finite())
     }
 
     /// Evaluates the reduced model's derivative at `x`, `u` into `dx_full`.
@@ -309,9 +289,35 @@ impl FreeLeg {
         let g = self.model.point_in_ground(&self.fws.ws, body, p);
         [g.x, g.y, g.z]
     }
+}
+
+impl Dynamics for FreeLeg {
+    fn n_state(&self) -> usize {
+        self.x_work.len()
+    }
+
+    fn n_control(&self) -> usize {
+        self.muscles.len()
+    }
+
+    /// `dx = f(x, u)`; false where the dynamics cannot be evaluated (a singular mass matrix,
+    /// a non-finite result).
+    fn derivative(&mut self, x: &[f64], u: &[f64], dx: &mut [f64]) -> bool {
+        let ok = self.full_derivative(x, u);
+        let d = std::mem::take(&mut self.dx_full);
+        self.reduce(&d, dx);
+        self.dx_full = d;
+        if let Some(b) = self.smoothing {
+            let a0 = self.activation_start();
+            for (i, th) in self.muscles.iter().enumerate() {
+                dx[a0 + i] = smooth_activation(th, b, x[a0 + i], u[i]).0;
+            }
+        }
+        ok && dx.iter().all(|v| v.is_finite())
+    }
 
     /// The sparsity of `df/dx` (row, column), as [`FreeLeg::jacobian`] fills it.
-    pub fn state_pattern(&self) -> Vec<(usize, usize)> {
+    fn state_pattern(&self) -> Vec<(usize, usize)> {
         let (nf, nm) = (self.n_free(), self.n_muscles());
         let (a0, l0) = (self.activation_start(), self.fiber_start());
         let mut p = Vec::new();
@@ -346,14 +352,14 @@ impl FreeLeg {
     }
 
     /// The sparsity of `df/du`.
-    pub fn control_pattern(&self) -> Vec<(usize, usize)> {
+    fn control_pattern(&self) -> Vec<(usize, usize)> {
         let a0 = self.activation_start();
         (0..self.n_muscles()).map(|i| (a0 + i, i)).collect()
     }
 
     /// `f(x, u)` into `dx`, `df/dx` into `jx` (row-major `n × n`) and `df/du` into `ju`
     /// (row-major `n × n_control`); entries outside the patterns are left 0.
-    pub fn jacobian(
+    fn jacobian(
         &mut self,
         x: &[f64],
         u: &[f64],

@@ -1,5 +1,5 @@
 //! The time-optimal kick (paper 002's experiment, on paper 000's start): from rest at
-//! `scripts/kick.py`'s first posture, hip flexion and knee free, every other leg coordinate
+//! `python/myofmu_tools/experiments/kick.py`'s first posture, hip flexion and knee free, every other leg coordinate
 //! held at 0, the pelvis fixed upright at standing height, the muscles that cross the hip
 //! flexion or the knee driven from rest (activations at their minimum), reach the target in
 //! the least time.
@@ -10,18 +10,18 @@
 //! two can be compared; or a posture (hip flexion and knee angle, e.g. paper 000's kicked
 //! posture, hip 90 degrees and knee straight), which the greedy kick along its fixed ratio
 //! does not pass through.
-use crate::collocation::{Bounds, Collocation, Objective, Terminal, Trajectory};
+use crate::collocation::{Bounds, Collocation, Dynamics, Objective, Terminal, Trajectory};
 use crate::FreeLeg;
 use myofmu::model::{Model, PELVIS_DOF};
 use myofmu::muscle::TendonModel;
 use myofmu::solver::{DormandPrince, OdeSettings, OdeStatus};
 
-/// `scripts/kick.py`'s START: hip extension 15 degrees, knee flexion 40 degrees.
+/// `python/myofmu_tools/experiments/kick.py`'s START: hip extension 15 degrees, knee flexion 40 degrees.
 pub const START: [f64; 2] = [
     -15.0 * std::f64::consts::PI / 180.0,
     -40.0 * std::f64::consts::PI / 180.0,
 ];
-/// The pelvis height of the generic model standing (m), as `scripts/kick.py`.
+/// The pelvis height of the generic model standing (m), as `python/myofmu_tools/experiments/kick.py`.
 pub const PELVIS_TY: f64 = 0.95;
 /// The default target: the ankle 0.6 m above its start (the greedy kick tops at 0.668 m).
 pub const DEFAULT_HEIGHT: f64 = 0.6;

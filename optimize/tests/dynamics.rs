@@ -1,6 +1,7 @@
 //! The free leg's Jacobian against differences of its own derivative, column by column.
 use myofmu::model::{Model, PELVIS_DOF};
 use myofmu::muscle::TendonModel;
+use myofmu_optimize::collocation::Dynamics;
 use myofmu_optimize::FreeLeg;
 
 fn leg(tendon: TendonModel) -> FreeLeg {

@@ -2,20 +2,8 @@
 //! printed on stdout with exit code 0, for `myofmu` and for each command; a usage error (no
 //! command, an unknown one, a missing argument, a parameter without its value) is printed on
 //! stderr with exit code 2 and nothing on stdout.
-use std::process::Command;
 
-/// `myofmu args`: (exit code, stdout, stderr).
-fn myofmu(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_myofmu"))
-        .args(args)
-        .output()
-        .expect("the myofmu binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use crate::myofmu;
 
 const COMMANDS: [&str; 5] = ["import", "scale", "run", "optimize", "describe"];
 

@@ -5,19 +5,8 @@
 //! the last iterate.
 use myofmu::model::Model;
 use myofmu_opensim::storage::Storage;
-use std::process::Command;
 
-fn myofmu(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_myofmu"))
-        .args(args)
-        .output()
-        .expect("the myofmu binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use crate::myofmu;
 
 #[test]
 fn kick_writes_states_controls_and_figure() {

@@ -12,6 +12,12 @@
 //! `I_b x_b + f0_b`, `f0_b` its inverse-dynamics force at `qdd = 0`. That is the algorithm
 //! with no velocity-product term of its own and `f0` as the bias force.
 //!
+//! A body whose joint follows a coordinate of another joint (the patella of Rajagopal et al.
+//! 2016 on its CoordinateCouplerConstraint, the knee's coordinate in its transforms) breaks the
+//! tree the recursion needs; such a leg takes the composite-rigid-body route instead, from the
+//! same bias (`M = Σ Jᵀ I J`, `h = Σ Jᵀ p`, each body's spatial Jacobian gathering every joint
+//! between it and the pelvis, Featherstone 2008, ch. 6).
+//!
 //! A locked coordinate gets no equation: its column is left out of its joint's motion
 //! subspace and its acceleration is 0 (the lock's reaction takes its generalized force). The
 //! caller holds its value and speed ([`Model::hold_locked`]).
@@ -19,7 +25,8 @@
 #![allow(clippy::needless_range_loop)]
 use super::dynamics::BodyWrench;
 use super::kinematics::v3;
-use super::{ExternalLoad, ForwardError, Model, Workspace, PELVIS_DOF};
+use super::mass_matrix::{cholesky, cholesky_solve};
+use super::{ExternalLoad, ForwardError, Model, Workspace, MAX_LEG, PELVIS_DOF};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 /// Most coordinates one joint may have.
@@ -43,6 +50,8 @@ pub struct ForwardWorkspace {
     locked: u64,
     /// The point the spatial vectors are taken about (ground).
     origin: Vector3<f64>,
+    /// Some joint follows another joint's coordinate: the composite-rigid-body route.
+    coupled: bool,
 }
 
 impl ForwardWorkspace {
@@ -61,6 +70,7 @@ impl ForwardWorkspace {
             rhs: vec![[0.0; J]; nb],
             locked: model.locked_mask(),
             origin: Vector3::zeros(),
+            coupled: model.has_coupled_joint(),
         }
     }
 }
@@ -131,6 +141,9 @@ impl Model {
         qdd_leg: &mut [f64],
     ) -> Result<(), ForwardError> {
         self.articulated_bias(ws, aws, load);
+        if aws.coupled {
+            return self.composite_forward(ws, aws, tau, qdd_leg);
+        }
         let nb = self.bodies.len();
         // Leaves to root: articulated inertias and bias forces.
         for b in (1..nb).rev() {
@@ -201,6 +214,63 @@ impl Model {
         if qdd_leg.iter().any(|a| !a.is_finite()) {
             return Err(ForwardError::MassMatrixNotPositiveDefinite);
         }
+        Ok(())
+    }
+
+    /// The accelerations from the leg's mass matrix and bias, both from the spatial inertias
+    /// and bias forces [`Model::articulated_bias`] left in `aws`: for a leg with a coupled
+    /// joint. Locked coordinates as in the mass-matrix route.
+    fn composite_forward(
+        &self,
+        ws: &Workspace,
+        aws: &mut ForwardWorkspace,
+        tau: &[f64],
+        qdd_leg: &mut [f64],
+    ) -> Result<(), ForwardError> {
+        let nl = self.n_leg();
+        let mut m = [0.0; MAX_LEG * MAX_LEG];
+        let mut h = [0.0; MAX_LEG];
+        for b in 1..self.bodies.len() {
+            let mut jac = [Vector6::zeros(); MAX_LEG];
+            let mut j = Some(b);
+            while let Some(ji) = j.filter(|&ji| ji > 0) {
+                let js = &ws.joints[ji];
+                for k in 0..js.n {
+                    let c = js.coord[k];
+                    if c < PELVIS_DOF {
+                        continue;
+                    }
+                    let w = js.w[k];
+                    let v = js.v[k] - w.cross(&(js.origin - aws.origin));
+                    jac[c - PELVIS_DOF] += Vector6::new(w.x, w.y, w.z, v.x, v.y, v.z);
+                }
+                j = self.joints[ji].parent;
+            }
+            for a in 0..nl {
+                h[a] += jac[a].dot(&aws.pa[b]);
+                let ij = aws.ia[b] * jac[a];
+                for c in 0..nl {
+                    m[c * nl + a] += jac[c].dot(&ij);
+                }
+            }
+        }
+        for k in 0..nl {
+            if aws.locked >> (PELVIS_DOF + k) & 1 == 1 {
+                for j in 0..nl {
+                    m[k * nl + j] = 0.0;
+                    m[j * nl + k] = 0.0;
+                }
+                m[k * nl + k] = 1.0;
+                qdd_leg[k] = 0.0;
+            } else {
+                qdd_leg[k] = tau[k] - h[k];
+            }
+        }
+        if !cholesky(&mut m, nl) || qdd_leg.iter().any(|a| !a.is_finite()) {
+            qdd_leg.iter_mut().for_each(|a| *a = f64::NAN);
+            return Err(ForwardError::MassMatrixNotPositiveDefinite);
+        }
+        cholesky_solve(&m, nl, qdd_leg);
         Ok(())
     }
 

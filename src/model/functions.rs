@@ -29,6 +29,13 @@ pub enum Function {
     Polynomial {
         coefficients: Vec<f64>,
     },
+    /// `function(coupler(x))`: a transform of a coordinate that a CoordinateCouplerConstraint
+    /// makes a function of another (OpenSim's `scale_factor * f(q_independent)`, the
+    /// coupler, gives the dependent coordinate; Seth et al. 2011).
+    Coupled {
+        function: Box<Function>,
+        coupler: Box<Function>,
+    },
 }
 
 /// Value, first and second derivative at one point.
@@ -66,6 +73,10 @@ impl Function {
                 Err("a polynomial without coefficients".into())
             }
             Function::Polynomial { coefficients } => finite(coefficients),
+            Function::Coupled { function, coupler } => {
+                function.validate()?;
+                coupler.validate()
+            }
         }
     }
 
@@ -100,6 +111,16 @@ impl Function {
                 }
                 Eval { f, df, ddf }
             }
+            Function::Coupled { function, coupler } => {
+                // The chain rule to second order.
+                let g = coupler.eval(x);
+                let e = function.eval(g.f);
+                Eval {
+                    f: e.f,
+                    df: e.df * g.df,
+                    ddf: e.ddf * g.df * g.df + e.df * g.ddf,
+                }
+            }
         }
     }
 
@@ -111,6 +132,9 @@ impl Function {
         match self {
             Function::Constant { .. } => true,
             Function::Multiplier { function, .. } => function.is_constant(),
+            Function::Coupled { function, coupler } => {
+                function.is_constant() || coupler.is_constant()
+            }
             _ => false,
         }
     }
@@ -260,6 +284,10 @@ pub(crate) fn rebuild(f: &mut Function) {
     match f {
         Function::SimmSpline(s) => s.rebuild(),
         Function::Multiplier { function, .. } => rebuild(function),
+        Function::Coupled { function, coupler } => {
+            rebuild(function);
+            rebuild(coupler);
+        }
         _ => {}
     }
 }

@@ -7,7 +7,10 @@
 //! order is the model's: the six pelvis coordinates first (`pelvis_tilt`, `pelvis_list`,
 //! `pelvis_rotation`, `pelvis_tx`, `pelvis_ty`, `pelvis_tz`), then the seven leg coordinates
 //! (`hip_flexion_r`, `hip_adduction_r`, `hip_rotation_r`, `knee_angle_r`, `ankle_angle_r`,
-//! `subtalar_angle_r`, `mtp_angle_r`). Signs are OpenSim's (knee_angle negative in flexion).
+//! `subtalar_angle_r`, `mtp_angle_r`). Signs are OpenSim's (knee_angle negative in flexion in
+//! gait2392, positive in Rajagopal et al. 2016). A joint's axis may follow a coordinate of
+//! another joint (a coupler's dependent coordinate replaced by its function of the independent
+//! one, [`Function::Coupled`]: Rajagopal's patella on the knee).
 
 pub mod articulated_body;
 pub mod dynamics;
@@ -79,7 +82,7 @@ pub struct Offset {
     pub orientation: [f64; 3],
 }
 
-/// An OpenSim CustomJoint.
+/// An OpenSim CustomJoint (a PinJoint is imported as one: its rotation about z, the rest 0).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Joint {
     pub name: String,
@@ -219,6 +222,18 @@ impl Model {
 
     pub fn n_leg(&self) -> usize {
         self.coordinates.len() - PELVIS_DOF
+    }
+
+    /// Whether some joint's axis follows a coordinate of another joint (a coupler's
+    /// dependent coordinate replaced by its function of the independent one, as the
+    /// importer writes Rajagopal et al. 2016's patella).
+    pub fn has_coupled_joint(&self) -> bool {
+        self.joints.iter().enumerate().any(|(j, joint)| {
+            joint
+                .axes
+                .iter()
+                .any(|a| a.coordinate.is_some_and(|c| self.coordinates[c].joint != j))
+        })
     }
 
     /// The coordinates the model locks, as bits (bit `c` for `coordinates[c]`).

@@ -15,5 +15,6 @@ mod model_inverse_dynamics;
 mod model_muscle_groups;
 mod model_natural_spline;
 mod model_no_alloc;
+mod model_rajagopal;
 mod model_reactions;
 mod model_scale;

@@ -9,10 +9,16 @@
 //! share one extraction and one set of error messages.
 //!
 //! Supported: Body, CustomJoint (SpatialTransform with Constant, LinearFunction, SimmSpline,
-//! MultiplierFunction and PolynomialFunction), PhysicalOffsetFrame, Coordinate,
-//! Thelen2003Muscle with GeometryPath of PathPoint, ConditionalPathPoint and MovingPathPoint.
-//! Anything else the leg depends on (wrapping, constraints, other joint or muscle classes) is
-//! an error that names the element and its owner; it is never skipped silently.
+//! MultiplierFunction and PolynomialFunction, each axis as the file gives it), PinJoint (a
+//! rotation about the joint frames' common z), PhysicalOffsetFrame, Coordinate, the leg's
+//! CoordinateCouplerConstraints (its dependent coordinate, Rajagopal et al. 2016's patella, is
+//! no coordinate of the model: the axes it drives follow the independent one through the
+//! coupler), Thelen2003Muscle with GeometryPath of PathPoint, ConditionalPathPoint and
+//! MovingPathPoint. [`import_skeleton_str`] reads the skeleton alone, for models whose muscles
+//! are not read yet (Millard2012EquilibriumMuscle). Anything else the leg depends on
+//! (wrapping, other constraints, other joint or muscle classes) is an error that names the
+//! element and its owner; it is never skipped silently. The `<defaults>` block describes no
+//! element of the skeleton and is not read.
 mod legacy;
 mod source;
 
@@ -70,6 +76,16 @@ pub fn coordinate_names(text: &str) -> Result<Vec<String>, String> {
 
 /// Extracts leg `side` from the text of an .osim file; `source` names it in the model.
 pub fn import_str(text: &str, side: &str, source: &str) -> Result<Model, String> {
+    import(text, side, source, true)
+}
+
+/// The skeleton of leg `side` alone (bodies, joints, coordinates, couplers: no muscles), for
+/// a model whose muscles are not read yet (Millard2012EquilibriumMuscle, issue 34).
+pub fn import_skeleton_str(text: &str, side: &str, source: &str) -> Result<Model, String> {
+    import(text, side, source, false)
+}
+
+fn import(text: &str, side: &str, source: &str, muscles: bool) -> Result<Model, String> {
     if side != "r" && side != "l" {
         return Err(format!("side must be \"r\" or \"l\", not {side:?}"));
     }
@@ -188,7 +204,9 @@ pub fn import_str(text: &str, side: &str, source: &str) -> Result<Model, String>
             })?;
         out.bodies.push(read_body(*b, layout)?);
     }
-    // Coordinates of the chain's joints, pelvis first.
+    let couplers = read_couplers(model, &chain)?;
+    // Coordinates of the chain's joints, pelvis first; a coupler's dependent coordinate is
+    // none of them (the axes it drives follow the independent one, `read_joint`).
     for (ji, j) in chain.iter().enumerate() {
         let cs = &j.coordinates;
         if ji == 0 && cs.len() != PELVIS_DOF {
@@ -199,6 +217,9 @@ pub fn import_str(text: &str, side: &str, source: &str) -> Result<Model, String>
             ));
         }
         for &c in cs {
+            if couplers.iter().any(|k| k.dependent == name(c)) {
+                continue;
+            }
             out.coordinates.push(Coordinate {
                 name: name(c).into(),
                 range: match child(c, "range") {
@@ -217,8 +238,12 @@ pub fn import_str(text: &str, side: &str, source: &str) -> Result<Model, String>
         }
     }
     for (ji, j) in chain.iter().enumerate() {
-        let joint = read_joint(j, &out, &chain)?;
+        let joint = read_joint(j, &out, &chain, &couplers)?;
         for (i, a) in joint.axes.iter().enumerate() {
+            // A coupled axis follows the independent coordinate of another joint, by design.
+            if matches!(a.function, Function::Coupled { .. }) {
+                continue;
+            }
             if let Some(c) = a.coordinate {
                 if i >= 3 && !joint.axes[..3].iter().any(|r| r.coordinate == Some(c)) {
                     out.coordinates[c].rotational = false;
@@ -234,17 +259,12 @@ pub fn import_str(text: &str, side: &str, source: &str) -> Result<Model, String>
         out.joints.push(joint);
     }
 
-    // Constraints on leg coordinates would couple them: not supported.
-    if let Some(c) = set_objects(model, "ConstraintSet").next() {
-        return Err(format!(
-            "constraint <{}> {:?}: constraints are not supported; remove it from the model",
-            c.tag_name().name(),
-            name(c)
-        ));
-    }
-
     // Muscles whose every path point lies on the leg (pelvis included), at least one beyond it.
     let leg_bodies: Vec<&str> = chain.iter().map(|c| c.child.as_str()).collect();
+    if !muscles {
+        out.validate()?;
+        return Ok(out);
+    }
     for f in set_objects(model, "ForceSet") {
         let Some(path) = layout.path(f) else {
             continue;
@@ -436,12 +456,63 @@ fn read_body(b: Node, layout: Layout) -> Result<Body, String> {
     })
 }
 
-fn read_joint(src: &JointSrc, m: &Model, chain: &[&JointSrc]) -> Result<Joint, String> {
+fn read_joint(
+    src: &JointSrc,
+    m: &Model,
+    chain: &[&JointSrc],
+    couplers: &[Coupler],
+) -> Result<Joint, String> {
     let j = src.node;
     let jn = name(j);
+    let parent = src
+        .parent
+        .as_ref()
+        .map(|p| chain.iter().position(|c| &c.child == p).unwrap());
+    let joint = |axes: Vec<TransformAxis>| Joint {
+        name: jn.into(),
+        parent,
+        parent_offset: src.parent_offset.clone(),
+        child_offset: src.child_offset.clone(),
+        axes: axes.try_into().unwrap(),
+    };
+    let coordinate = |c: &str, what: &str| -> Result<(usize, Option<&Coupler>), String> {
+        let k = couplers.iter().find(|k| k.dependent == c);
+        let own = k.map_or(c, |k| k.independent.as_str());
+        let i = m
+            .coordinate_index(own)
+            .ok_or_else(|| format!("{what}: coordinate {c:?} is not a coordinate of this leg"))?;
+        Ok((i, k))
+    };
+    if j.has_tag_name("PinJoint") {
+        // Simbody's Pin: a rotation about the z axis the frames F and M share.
+        let [c] = src.coordinates.as_slice() else {
+            return Err(format!(
+                "joint {jn}: a PinJoint has one coordinate, not {}",
+                src.coordinates.len()
+            ));
+        };
+        let (c, k) = coordinate(name(*c), &format!("joint {jn}"))?;
+        let identity = Function::Linear {
+            slope: 1.0,
+            intercept: 0.0,
+        };
+        let fixed = |axis: [f64; 3]| TransformAxis {
+            axis,
+            coordinate: None,
+            function: Function::Constant { value: 0.0 },
+        };
+        let mut axes = vec![TransformAxis {
+            axis: [0.0, 0.0, 1.0],
+            coordinate: Some(c),
+            function: coupled(identity, k),
+        }];
+        axes.extend([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]].map(fixed));
+        axes.extend([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]].map(fixed));
+        return Ok(joint(axes));
+    }
     if !j.has_tag_name("CustomJoint") {
         return Err(format!(
-            "joint {jn}: <{}> is not supported (only CustomJoint)",
+            "joint {jn}: <{}> is not supported (only CustomJoint and PinJoint)",
             j.tag_name().name()
         ));
     }
@@ -475,11 +546,12 @@ fn read_joint(src: &JointSrc, m: &Model, chain: &[&JointSrc]) -> Result<Joint, S
             .unwrap_or("")
             .split_whitespace()
             .collect();
-        let coordinate = match coords.as_slice() {
-            [] => None,
-            [c] => Some(m.coordinate_index(c).ok_or_else(|| {
-                format!("{what}: coordinate {c:?} is not a coordinate of this leg")
-            })?),
+        let (coordinate, coupler) = match coords.as_slice() {
+            [] => (None, None),
+            [c] => {
+                let (c, k) = coordinate(c, &what)?;
+                (Some(c), k)
+            }
             _ => {
                 return Err(format!(
                     "{what}: functions of several coordinates are not supported"
@@ -490,7 +562,7 @@ fn read_joint(src: &JointSrc, m: &Model, chain: &[&JointSrc]) -> Result<Joint, S
             .children()
             .find(|c| c.is_element() && !matches!(c.tag_name().name(), "coordinates" | "axis"))
             .ok_or_else(|| format!("{what}: no function"))?;
-        let function = read_function(fnode, &what)?;
+        let function = coupled(read_function(fnode, &what)?, coupler);
         if coordinate.is_none() && !function.is_constant() {
             return Err(format!(
                 "{what}: a non-constant function with no coordinate"
@@ -502,17 +574,119 @@ fn read_joint(src: &JointSrc, m: &Model, chain: &[&JointSrc]) -> Result<Joint, S
             function,
         });
     }
-    let parent = src
-        .parent
-        .as_ref()
-        .map(|p| chain.iter().position(|c| &c.child == p).unwrap());
-    Ok(Joint {
-        name: jn.into(),
-        parent,
-        parent_offset: src.parent_offset.clone(),
-        child_offset: src.child_offset.clone(),
-        axes: axes.try_into().unwrap(),
-    })
+    Ok(joint(axes))
+}
+
+/// A transform's function of a coupler's dependent coordinate, as a function of its
+/// independent one; any other unchanged.
+fn coupled(f: Function, k: Option<&Coupler>) -> Function {
+    match k {
+        Some(k) => Function::Coupled {
+            function: Box::new(f),
+            coupler: Box::new(k.function.clone()),
+        },
+        None => f,
+    }
+}
+
+/// An enforced CoordinateCouplerConstraint of one leg: `dependent = function(independent)`,
+/// the file's `scale_factor` folded into `function` (opensim-core's CompoundFunction).
+struct Coupler {
+    independent: String,
+    dependent: String,
+    function: Function,
+}
+
+/// The leg's CoordinateCouplerConstraints (those of other chains, e.g. the other leg's, are
+/// left out); any other constraint, or a coupler that is off or links the leg to the rest,
+/// is an error naming it.
+fn read_couplers(model: Node, chain: &[&JointSrc]) -> Result<Vec<Coupler>, String> {
+    let on_leg = |c: &str| {
+        chain
+            .iter()
+            .any(|j| j.coordinates.iter().any(|n| name(*n) == c))
+    };
+    let mut out = vec![];
+    for c in set_objects(model, "ConstraintSet") {
+        let what = format!("constraint <{}> {:?}", c.tag_name().name(), name(c));
+        if !c.has_tag_name("CoordinateCouplerConstraint") {
+            return Err(format!(
+                "{what}: only CoordinateCouplerConstraint is supported; remove it from the model"
+            ));
+        }
+        let field = |tag: &str| {
+            child(c, tag)
+                .map(text)
+                .filter(|t| !t.is_empty())
+                .ok_or_else(|| format!("{what}: no <{tag}>"))
+        };
+        let dependent = field("dependent_coordinate_name")?;
+        let independent: Vec<&str> = field("independent_coordinate_names")?
+            .split_whitespace()
+            .collect();
+        let [independent] = independent.as_slice() else {
+            return Err(format!(
+                "{what}: couplers of several independent coordinates are not supported"
+            ));
+        };
+        match (on_leg(independent), on_leg(dependent)) {
+            (false, false) => continue,
+            (true, true) => {}
+            _ => {
+                return Err(format!(
+                    "{what}: couples {independent} and {dependent}, not both of the leg"
+                ))
+            }
+        }
+        if child(c, "isEnforced").is_some_and(|e| text(e) != "true") {
+            return Err(format!(
+                "{what}: not enforced, {dependent} would be free: not supported; enforce it \
+                 or remove it"
+            ));
+        }
+        let fnode = child(c, "coupled_coordinates_function")
+            .ok_or_else(|| format!("{what}: no <coupled_coordinates_function>"))?;
+        let f = read_function(fnode, &what)?;
+        let scale = child(c, "scale_factor")
+            .map(|s| num(s, &what))
+            .transpose()?
+            .unwrap_or(1.0);
+        let dep_node = chain
+            .iter()
+            .flat_map(|j| &j.coordinates)
+            .find(|n| name(**n) == dependent);
+        if dep_node.is_some_and(|n| flag(*n, "locked")) {
+            return Err(format!(
+                "{what}: its dependent coordinate {dependent} is locked: not supported"
+            ));
+        }
+        if out.iter().any(|k: &Coupler| k.dependent == dependent) {
+            return Err(format!("{what}: a second coupler of {dependent}"));
+        }
+        out.push(Coupler {
+            independent: (*independent).into(),
+            dependent: dependent.into(),
+            function: if scale == 1.0 {
+                f
+            } else {
+                Function::Multiplier {
+                    scale,
+                    function: Box::new(f),
+                }
+            },
+        });
+    }
+    // The independent coordinate must be a coordinate of its own (no chains of couplers).
+    if let Some(k) = out
+        .iter()
+        .find(|k| out.iter().any(|o| o.dependent == k.independent))
+    {
+        return Err(format!(
+            "coupler of {}: its independent coordinate {} is itself coupled: not supported",
+            k.dependent, k.independent
+        ));
+    }
+    Ok(out)
 }
 
 /// One OpenSim function element (possibly the `<function>` wrapper of a MultiplierFunction).
@@ -520,6 +694,7 @@ fn read_function(f: Node, what: &str) -> Result<Function, String> {
     let f = if matches!(
         f.tag_name().name(),
         "function"
+            | "coupled_coordinates_function"
             | "x_location"
             | "y_location"
             | "z_location"

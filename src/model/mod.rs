@@ -23,6 +23,7 @@ mod muscle_groups;
 pub mod path;
 pub mod reactions;
 mod workspace;
+pub mod wrap;
 
 use serde::{Deserialize, Serialize};
 

@@ -328,3 +328,83 @@ fn rajagopal_inverse_dynamics_matches_opensim_with_the_patella_on_the_knee() {
         }
     }
 }
+
+/// Muscle-tendon lengths over OpenSim's WrapCylinders (`myofmu::model::wrap`) against
+/// OpenSim's `getLength`, and moment arms (-dL/dq, central differences of step 1e-6 rad on
+/// both sides) against the slope of OpenSim's length, for every muscle of the right leg at
+/// 50 postures a third of which are in deep flexion: lengths within 0.05 mm, moment arms
+/// within 0.05 mm where no wrap is engaged and 0.1 mm where one is.
+#[test]
+fn rajagopal_wrapped_lengths_and_moment_arms_match_opensim() {
+    for file in MODELS {
+        let Some(path) = common::reference(&format!("models/{file}")) else {
+            return;
+        };
+        let text = std::fs::read_to_string(path).unwrap();
+        let (m, paths) = osim::import_paths_str(&text, "r", file).unwrap();
+        assert_eq!(paths.len(), 40, "{file}");
+        let Some(t) = common::opensim_csv("opensim.path_lengths", file, &["r", "50", "34"]) else {
+            return;
+        };
+        let mut ws = Workspace::new(&m);
+        let nc = m.n_coordinates();
+        let zero = vec![0.0; nc];
+        let free: Vec<(usize, String)> = m
+            .coordinates
+            .iter()
+            .enumerate()
+            .skip(6)
+            .filter(|(_, c)| !c.locked)
+            .map(|(i, c)| (i, c.name.clone()))
+            .collect();
+        let (mut worst_l, mut worst_plain, mut worst_wrapped) = (0.0f64, 0.0f64, 0.0f64);
+        let mut where_l = String::new();
+        let mut where_ma = String::new();
+        let mut rows_engaged = [0; 3];
+        for row in 0..t.rows.len() {
+            let mut q = vec![0.0; nc];
+            for (i, c) in &free {
+                q[*i] = t.f(row, &format!("q_{c}"));
+            }
+            let name = t.s(row, "muscle");
+            let p = paths.iter().find(|p| p.name == name).unwrap();
+            let mut length = |q: &[f64]| {
+                m.kinematics(&mut ws, q, &zero, &zero);
+                m.wrapped_path_length(&ws, p)
+            };
+            let (l, engaged) = length(&q);
+            rows_engaged[engaged.min(2)] += 1;
+            let e = (l - t.f(row, "length")).abs();
+            if e > worst_l {
+                worst_l = e;
+                where_l = format!("{name} at sample {row} ({engaged} wraps)");
+            }
+            for (i, c) in &free {
+                let h = 1e-6;
+                let (mut a, mut b) = (q.clone(), q.clone());
+                a[*i] += h;
+                b[*i] -= h;
+                let ours = -(length(&a).0 - length(&b).0) / (2.0 * h);
+                let e = (ours - t.f(row, &format!("ma_{c}"))).abs();
+                let worst = if engaged > 0 {
+                    &mut worst_wrapped
+                } else {
+                    &mut worst_plain
+                };
+                if e > *worst {
+                    *worst = e;
+                    where_ma = format!("{name} about {c} at sample {row} ({engaged} wraps)");
+                }
+            }
+        }
+        eprintln!(
+            "{file}: worst length error {worst_l:.1e} m ({where_l}); moment arm {worst_plain:.1e} m \
+             without wrap, {worst_wrapped:.1e} m with (worst of both: {where_ma}); \
+             muscle-postures with 0, 1, 2 wraps engaged: {rows_engaged:?}"
+        );
+        assert!(
+            worst_l < 5e-5 && worst_plain < 5e-5 && worst_wrapped < 1e-4,
+            "{file}"
+        );
+    }
+}

@@ -204,6 +204,17 @@ fn import(text: &str, side: &str, source: &str, muscles: bool) -> Result<Model, 
             })?;
         out.bodies.push(read_body(*b, layout)?);
     }
+    // A PinJoint is checked against OpenSim in the OpenSim 4 layout only.
+    if let Some(j) = chain
+        .iter()
+        .find(|j| layout == Layout::Legacy && j.node.has_tag_name("PinJoint"))
+    {
+        return Err(format!(
+            "joint {}: <PinJoint> is read in the OpenSim 4 layout only; open the model in \
+             OpenSim 4 and save it again",
+            name(j.node)
+        ));
+    }
     let couplers = read_couplers(model, &chain)?;
     // Coordinates of the chain's joints, pelvis first; a coupler's dependent coordinate is
     // none of them (the axes it drives follow the independent one, `read_joint`).
@@ -856,4 +867,135 @@ fn read_thelen(f: Node, layout: Layout) -> Result<ThelenParams, String> {
         return Err(format!("muscle {mn}: max_isometric_force, optimal_fiber_length and tendon_slack_length must be positive"));
     }
     Ok(p)
+}
+
+/// The skeleton of leg `side` ([`import_skeleton_str`]) and the GeometryPath of every force
+/// on the leg, WrapCylinders included, whatever its muscle class: the paths of a model whose
+/// muscles are not read yet (Rajagopal et al. 2016's Millard2012EquilibriumMuscles). OpenSim 4
+/// files only. A wrap other than a WrapCylinder is an error naming it.
+pub fn import_paths_str(
+    xml: &str,
+    side: &str,
+    source: &str,
+) -> Result<(Model, Vec<myofmu::model::wrap::WrappedPath>), String> {
+    use myofmu::model::wrap::{PathWrap, WrappedPath};
+    let model = import_skeleton_str(xml, side, source)?;
+    let doc = Document::parse(xml).map_err(|e| format!("not a valid XML file: {e}"))?;
+    let root = child(doc.root_element(), "Model").ok_or("no <Model> element")?;
+    let layout = Layout::V4;
+    let leg_bodies: Vec<&str> = model.bodies.iter().map(|b| b.name.as_str()).collect();
+    let mut out = vec![];
+    for f in set_objects(root, "ForceSet") {
+        let Some(path) = layout.path(f) else { continue };
+        let pts: Vec<Node> = path.points.map(objects).into_iter().flatten().collect();
+        let frames: Vec<String> = pts
+            .iter()
+            .map(|p| layout.point_body(*p))
+            .collect::<Result<_, _>>()?;
+        if frames.is_empty()
+            || !frames.iter().all(|b| leg_bodies.contains(&b.as_str()))
+            || frames.iter().all(|b| b == "pelvis")
+        {
+            continue;
+        }
+        let fname = name(f);
+        let mut points = vec![];
+        for (p, body) in pts.iter().zip(&frames) {
+            points.push(read_point(*p, body, &model, fname, layout)?);
+        }
+        let mut wraps = vec![];
+        for w in path.wraps.map(objects).into_iter().flatten() {
+            let what = format!("muscle {fname} path wrap {:?}", name(w));
+            let object = child(w, "wrap_object")
+                .map(text)
+                .ok_or_else(|| format!("{what}: no <wrap_object>"))?;
+            let range = match child(w, "range") {
+                Some(r) => {
+                    let v = pair(r, &what)?;
+                    [v[0] as i32, v[1] as i32]
+                }
+                None => [-1, -1],
+            };
+            wraps.push(PathWrap {
+                cylinder: read_wrap_cylinder(root, &model, object, &what)?,
+                range,
+            });
+        }
+        if !wraps.is_empty() && points.iter().any(|p| !matches!(p, PathPoint::Fixed { .. })) {
+            return Err(format!(
+                "muscle {fname}: wrapping with conditional or moving path points is not supported"
+            ));
+        }
+        out.push(WrappedPath {
+            name: fname.into(),
+            points,
+            wraps,
+        });
+    }
+    Ok((model, out))
+}
+
+/// The WrapCylinder `object` of a body of the leg; any other wrap class is an error.
+fn read_wrap_cylinder(
+    root: Node,
+    model: &Model,
+    object: &str,
+    what: &str,
+) -> Result<myofmu::model::wrap::WrapCylinder, String> {
+    for b in set_objects(root, "BodySet") {
+        let Some(set) = child(b, "WrapObjectSet") else {
+            continue;
+        };
+        let Some(w) = objects(set).find(|w| name(*w) == object) else {
+            continue;
+        };
+        let wn = format!("{what}: wrap object {object:?}");
+        if !w.has_tag_name("WrapCylinder") {
+            return Err(format!(
+                "{wn}: <{}> is not supported (only WrapCylinder)",
+                w.tag_name().name()
+            ));
+        }
+        let body = model
+            .body_index(name(b))
+            .ok_or_else(|| format!("{wn}: on body {}, not of the leg", name(b)))?;
+        let v3 = |tag: &str| {
+            child(w, tag)
+                .map(|n| vec3(n, &wn))
+                .transpose()
+                .map(Option::unwrap_or_default)
+        };
+        let num_of = |tag: &str| {
+            child(w, tag)
+                .map(|n| num(n, &wn))
+                .transpose()?
+                .ok_or_else(|| format!("{wn}: no <{tag}>"))
+        };
+        let quadrant = match child(w, "quadrant").map(text).unwrap_or("all") {
+            "all" | "ALL" | "All" | "Unassigned" => None,
+            q => {
+                let sign = if q.starts_with('-') { -1 } else { 1 };
+                let axis = match q.trim_start_matches(['-', '+']) {
+                    "x" | "X" => 0,
+                    "y" | "Y" => 1,
+                    "z" | "Z" => 2,
+                    _ => return Err(format!("{wn}: quadrant {q:?} is not understood")),
+                };
+                Some((axis, sign))
+            }
+        };
+        return Ok(myofmu::model::wrap::WrapCylinder {
+            name: object.into(),
+            body,
+            frame: Offset {
+                translation: v3("translation")?,
+                orientation: v3("xyz_body_rotation")?,
+            },
+            radius: num_of("radius")?,
+            length: num_of("length")?,
+            quadrant,
+            active: child(w, "active").is_none_or(|a| text(a) == "true"),
+        });
+    }
+    Err(format!("{what}: no wrap object {object:?} on any body"))
 }

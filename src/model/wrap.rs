@@ -5,9 +5,12 @@
 //! the plane through both path points and an apex on the cylinder), the surface path is the
 //! helix between them, and the tangent points are refined toward tangency only when the path
 //! has more than one wrap. With several wraps, up to eight passes each wrap the path the
-//! others left (their tangent points included) until the length changes by less than 0.5 mm.
-//! Every point is in ground here; OpenSim works in the cylinder's frame, which changes
-//! nothing beyond round-off.
+//! others left (their tangent points included) until the length changes by less than 0.5 mm,
+//! each tangent point's ground location frozen at its first use (`SeenInGround`). A
+//! PathWrap's `method` is the ellipsoid's and is not used by a cylinder. Every point is in
+//! ground here; OpenSim works in the cylinder's frame, which changes nothing beyond round-off.
+//! The moment arm OpenSim's `computeMomentArm` gives for such a path is not this length's
+//! slope (docs/rajagopal.md).
 use super::kinematics::{offset_rotation, v3};
 use super::{Model, Offset, PathPoint, Workspace};
 use nalgebra::{Matrix3, Rotation3, Vector3};

@@ -187,6 +187,64 @@ fn intersect_segment_plane(
     Some(p1 + t * v)
 }
 
+/// WrapCylinder::wrapLine's second phase: the apex (the surface point in the plane of `p1`,
+/// `p2` and the axis, nearest to, or on a far-side wrap farthest from, the muscle line's
+/// point at the ratio of the ends' distances from the axis), then the tangent points `t1`,
+/// `t2` slid along their lines of tangency to the plane through `p1`, `p2` and the apex.
+#[allow(clippy::too_many_arguments)]
+fn slide_to_apex_plane(
+    r: f64,
+    p1: &Vector3<f64>,
+    p2: &Vector3<f64>,
+    p11: &Vector3<f64>,
+    p22: &Vector3<f64>,
+    p11_dist: f64,
+    p22_dist: f64,
+    far_side: bool,
+    t1: &mut Vector3<f64>,
+    t2: &mut Vector3<f64>,
+) {
+    let (p0, dn) = (Vector3::new(0.0, 0.0, -1.0), Vector3::z());
+    // The apex: the surface point in the plane of p1, p2 and the axis, nearest (or, on a
+    // far-side wrap, farthest from) the muscle line's point at the ratio of the ends'
+    // distances from the axis.
+    let t = p11_dist / (p11_dist + p22_dist);
+    let mpt = p1 + t * (p2 - p1);
+    let axispt = closest_on_line(&mpt, &p0, &dn);
+    let l1 = normalize_or_zero(p1 - axispt).0;
+    let l2 = normalize_or_zero(p2 - axispt).0;
+    let plane_normal = normalize_or_zero(l1.cross(&l2).normalize()).0;
+    let vert1 = normalize_or_zero(dn.cross(&plane_normal)).0;
+    let vert2 = normalize_or_zero(plane_normal.cross(&dn)).0;
+    let apex1 = axispt + r * vert1;
+    let apex2 = axispt + r * vert2;
+    let dist1 = (mpt - apex1).norm_squared();
+    let dist2 = (mpt - apex2).norm_squared();
+    let apex = if (dist1 < dist2) != far_side {
+        apex1
+    } else {
+        apex2
+    };
+    // Slide r1, r2 along their lines of tangency to the plane through p1, p2 and the apex.
+    let uu = normalize_or_zero(p1 - apex).0;
+    let vv = normalize_or_zero(p2 - apex).0;
+    let normal = uu.cross(&vv).normalize();
+    let d = -p1.dot(&normal);
+    let p11_p22 = (p11 - p22).norm_squared();
+    if let Some(r1p) = intersect_segment_plane(&(*t1 - 10.0 * dn), &(*t1 + 10.0 * dn), &normal, d) {
+        let c = closest_on_line(&r1p, p11, p22);
+        if (c - p22).norm_squared() < p11_p22 {
+            *t1 = r1p;
+        }
+    }
+    if let Some(r2p) = intersect_segment_plane(&(*t2 - 10.0 * dn), &(*t2 + 10.0 * dn), &normal, d) {
+        let c = closest_on_line(&r2p, p11, p22);
+        if (c - p11).norm_squared() < p11_p22 {
+            *t2 = r2p;
+        }
+    }
+}
+
 impl WrapCylinder {
     /// WrapCylinder::wrapLine on the segment p1p2 (cylinder frame); `single`: the path's only
     /// wrap (no tangent refinement then).
@@ -298,46 +356,9 @@ impl WrapCylinder {
                 (r1b, r2b)
             };
         }
-        // The apex: the surface point in the plane of p1, p2 and the axis, nearest (or, on a
-        // far-side wrap, farthest from) the muscle line's point at the ratio of the ends'
-        // distances from the axis.
-        let t = p11_dist / (p11_dist + p22_dist);
-        let mpt = p1 + t * (p2 - p1);
-        let axispt = closest_on_line(&mpt, &p0, &dn);
-        let l1 = normalize_or_zero(p1 - axispt).0;
-        let l2 = normalize_or_zero(p2 - axispt).0;
-        let plane_normal = normalize_or_zero(l1.cross(&l2).normalize()).0;
-        let vert1 = normalize_or_zero(dn.cross(&plane_normal)).0;
-        let vert2 = normalize_or_zero(plane_normal.cross(&dn)).0;
-        let apex1 = axispt + r * vert1;
-        let apex2 = axispt + r * vert2;
-        let dist1 = (mpt - apex1).norm_squared();
-        let dist2 = (mpt - apex2).norm_squared();
-        let apex = if (dist1 < dist2) != far_side {
-            apex1
-        } else {
-            apex2
-        };
-        // Slide r1, r2 along their lines of tangency to the plane through p1, p2 and the apex.
-        let uu = normalize_or_zero(p1 - apex).0;
-        let vv = normalize_or_zero(p2 - apex).0;
-        let normal = uu.cross(&vv).normalize();
-        let d = -p1.dot(&normal);
-        let p11_p22 = (p11 - p22).norm_squared();
-        if let Some(r1p) = intersect_segment_plane(&(t1 - 10.0 * dn), &(t1 + 10.0 * dn), &normal, d)
-        {
-            let c = closest_on_line(&r1p, &p11, &p22);
-            if (c - p22).norm_squared() < p11_p22 {
-                t1 = r1p;
-            }
-        }
-        if let Some(r2p) = intersect_segment_plane(&(t2 - 10.0 * dn), &(t2 + 10.0 * dn), &normal, d)
-        {
-            let c = closest_on_line(&r2p, &p11, &p22);
-            if (c - p11).norm_squared() < p11_p22 {
-                t2 = r2p;
-            }
-        }
+        slide_to_apex_plane(
+            r, p1, p2, &p11, &p22, p11_dist, p22_dist, far_side, &mut t1, &mut t2,
+        );
         let half = self.length / 2.0;
         if (t1.z < -half || t1.z > half) && (t2.z < -half || t2.z > half) {
             return (Code::NoWrap, None);

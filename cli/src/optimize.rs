@@ -1,10 +1,12 @@
 //! `myofmu optimize kick`: the time-optimal kick by direct collocation of the leg's forward
 //! dynamics (myofmu-optimize), into OpenSim Storage files and a figure.
+use myofmu::fatigue::FatigueModel;
 use myofmu::model::{Model, PELVIS_DOF};
 use myofmu::muscle::TendonModel;
 use myofmu_opensim::storage::Storage;
 use myofmu_optimize::collocation::Trajectory;
 use myofmu_optimize::kick::{self, Kick, KickProblem, Target};
+use myofmu_optimize::repeat::{self, RepeatSettings, RepeatedKick};
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
@@ -52,6 +54,19 @@ struct KickArgs {
     /// IPOPT's iteration limit
     #[arg(long, default_value_t = 3000, value_name = "K")]
     iterations: u32,
+    /// Kicks back to back, the fatigue carried from kick to kick (paper 000's protocol);
+    /// writes DIR/kick_repeat.csv and DIR/kick_repeat.svg beside the first kick's files
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    repeat: usize,
+    /// The fatigue model of the repeated kicks: 1 Giat pH (paper 000), 2 three-compartment
+    #[arg(long, default_value_t = 1, value_name = "M")]
+    fatigue_model: i32,
+    /// Seconds of fatigue per second of kick (1: the published rates)
+    #[arg(long, default_value_t = 1.0, value_name = "C")]
+    fatigue_clock: f64,
+    /// Rest between the repeated kicks (s)
+    #[arg(long, default_value_t = 0.0, value_name = "S")]
+    rest: f64,
     /// The output directory
     #[arg(short = 'o', long = "output", value_name = "DIR")]
     out: PathBuf,
@@ -108,8 +123,16 @@ fn kick_command(a: KickArgs) -> Result<(), String> {
         max_iterations: a.iterations,
         ..KickProblem::default()
     };
-    let k = kick::optimize(&model, &p)?;
     std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
+    let series = if a.repeat > 1 {
+        Some(repeat_command(&model, &p, &a)?)
+    } else {
+        None
+    };
+    let k = match &series {
+        Some(s) => s[0].kick.clone(),
+        None => kick::optimize(&model, &p)?,
+    };
     let leg = kick::kick_leg(&model, tendon).map_err(|e| e.0)?;
     write(
         &a.out.join("kick_states.sto"),
@@ -141,6 +164,21 @@ fn kick_command(a: KickArgs) -> Result<(), String> {
         "wrote {}/kick_states.sto, kick_controls.sto, kick.svg",
         a.out.display()
     );
+    if let Some(s) = &series {
+        return match s.last() {
+            Some(r) if !r.kick.status.is_acceptable() => Err(format!(
+                "kick {} ended with {:?}{}",
+                r.number,
+                r.kick.status,
+                if r.kick.status == myofmu_optimize::Status::InfeasibleProblemDetected {
+                    ": the tired leg no longer reaches the target"
+                } else {
+                    ""
+                }
+            )),
+            _ => Ok(()),
+        };
+    }
     if k.status.is_acceptable() {
         Ok(())
     } else {
@@ -149,6 +187,151 @@ fn kick_command(a: KickArgs) -> Result<(), String> {
             k.status
         ))
     }
+}
+
+/// The repeated kicks: one line each as they end, then DIR/kick_repeat.csv and .svg.
+fn repeat_command(
+    model: &Model,
+    p: &KickProblem,
+    a: &KickArgs,
+) -> Result<Vec<RepeatedKick>, String> {
+    let settings = RepeatSettings {
+        kicks: a.repeat,
+        fatigue_model: FatigueModel::try_from(a.fatigue_model)
+            .map_err(|e| format!("--fatigue-model: {e}"))?,
+        clock: a.fatigue_clock,
+        rest: a.rest,
+        ..RepeatSettings::default()
+    };
+    let iliacus = model.muscles.iter().position(|m| m.name == "iliacus_r");
+    let series = repeat::repeat(model, p, &settings, |r| {
+        println!(
+            "kick {}: t_f = {:.4} s, ankle +{:.4} m, iliacus_r scale {:.4}; {:?} ({:?} start), {} iterations, {:.2} s",
+            r.number,
+            r.kick.final_time,
+            r.kick.ankle_height,
+            iliacus.map_or(f64::NAN, |m| r.scale_of(m)),
+            r.kick.status,
+            r.start,
+            r.kick.iterations,
+            r.kick.solve_time.as_secs_f64()
+        )
+    })?;
+    let mut csv = String::from(
+        "kick,t_f,hip_flexion_r,knee_angle_r,ankle_height,status,start,iterations,solve_time,scale_mean,scale_min,scale_iliacus_r\n",
+    );
+    for r in &series {
+        let mean = r.scale.iter().sum::<f64>() / r.scale.len() as f64;
+        let min = r.scale.iter().cloned().fold(f64::INFINITY, f64::min);
+        csv.push_str(&format!(
+            "{},{},{},{},{},{:?},{:?},{},{},{},{},{}\n",
+            r.number,
+            r.kick.final_time,
+            r.kick.final_posture[0],
+            r.kick.final_posture[1],
+            r.kick.ankle_height,
+            r.kick.status,
+            r.start,
+            r.kick.iterations,
+            r.kick.solve_time.as_secs_f64(),
+            mean,
+            min,
+            iliacus.map_or(f64::NAN, |m| r.scale_of(m))
+        ));
+    }
+    let path = a.out.join("kick_repeat.csv");
+    std::fs::write(&path, csv).map_err(|e| format!("{}: {e}", path.display()))?;
+    let path = a.out.join("kick_repeat.svg");
+    std::fs::write(&path, repeat_figure(&series))
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(series)
+}
+
+/// t_f (above) and the driven muscles' mean and least force scale (below) against the kick.
+fn repeat_figure(series: &[RepeatedKick]) -> String {
+    use std::fmt::Write;
+    let (w, h, pad) = (720.0, 220.0, 50.0);
+    let n = series.len().max(2) as f64;
+    let xs = |k: usize| pad + (w - 2.0 * pad) * (k as f64 - 1.0) / (n - 1.0);
+    let done: Vec<&RepeatedKick> = series
+        .iter()
+        .filter(|r| r.kick.status.is_acceptable())
+        .collect();
+    let tf: Vec<f64> = done.iter().map(|r| r.kick.final_time).collect();
+    let (lo, hi) = (
+        tf.iter().cloned().fold(f64::INFINITY, f64::min) * 0.95,
+        tf.iter().cloned().fold(0.0, f64::max) * 1.05,
+    );
+    let ys = |v: f64, y0: f64, lo: f64, hi: f64| {
+        y0 + 20.0 + (h - 40.0) * (1.0 - (v - lo) / (hi - lo).max(1e-9))
+    };
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "<svg xmlns='http://www.w3.org/2000/svg' width='{w}' height='{}' font-family='sans-serif' font-size='12'>",
+        2.0 * h + 40.0
+    );
+    let line = |s: &mut String, pts: Vec<String>, colour: &str| {
+        let _ = writeln!(
+            s,
+            "<polyline fill='none' stroke='{colour}' stroke-width='2' points='{}'/>",
+            pts.join(" ")
+        );
+    };
+    for (y0, title) in [
+        (0.0, format!("t_f (s), {lo:.3} to {hi:.3}")),
+        (
+            h,
+            "force scale of the driven muscles: mean (blue), least (red), 0 to 1".into(),
+        ),
+    ] {
+        let _ = writeln!(
+            s,
+            "<rect x='{pad}' y='{}' width='{}' height='{}' fill='none' stroke='#444'/><text x='{pad}' y='{}'>{title}</text>",
+            y0 + 20.0,
+            w - 2.0 * pad,
+            h - 40.0,
+            y0 + 15.0
+        );
+    }
+    line(
+        &mut s,
+        done.iter()
+            .map(|r| {
+                format!(
+                    "{:.1},{:.1}",
+                    xs(r.number),
+                    ys(r.kick.final_time, 0.0, lo, hi)
+                )
+            })
+            .collect(),
+        "#000",
+    );
+    let mean = |r: &RepeatedKick| r.scale.iter().sum::<f64>() / r.scale.len() as f64;
+    let min = |r: &RepeatedKick| r.scale.iter().cloned().fold(f64::INFINITY, f64::min);
+    line(
+        &mut s,
+        series
+            .iter()
+            .map(|r| format!("{:.1},{:.1}", xs(r.number), ys(mean(r), h, 0.0, 1.0)))
+            .collect(),
+        "#1f77b4",
+    );
+    line(
+        &mut s,
+        series
+            .iter()
+            .map(|r| format!("{:.1},{:.1}", xs(r.number), ys(min(r), h, 0.0, 1.0)))
+            .collect(),
+        "#d62728",
+    );
+    let _ = writeln!(
+        s,
+        "<text x='{pad}' y='{}'>kick, 1 to {}</text>\n</svg>",
+        2.0 * h + 30.0,
+        series.len()
+    );
+    s
 }
 
 fn write(path: &Path, s: &Storage, description: &str) -> Result<(), String> {

@@ -6,8 +6,12 @@
 //! - [`FreeLeg`]: the leg with a few coordinates free, the rest held, and its Jacobian.
 //! - [`collocation`]: Hermite–Simpson direct collocation of any such ODE as a sparse NLP.
 //! - [`kick`]: the time-optimal kick (paper 002's experiment on paper 000's start).
+//! - [`repeat`]: optimal kicks again and again, the fatigue carried from kick to kick.
 pub mod collocation;
 pub mod dynamics;
 pub mod kick;
+pub mod repeat;
 
 pub use dynamics::{FreeLeg, LegError};
+/// The solver's words, for callers that do not depend on it.
+pub use myofmu_nlp::{OptionValue, Status};

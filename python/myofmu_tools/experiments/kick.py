@@ -320,6 +320,16 @@ def run(fmu=DEFAULT_FMU, kicks: int = 150, keep=PAPER_KICKS, progress=None, rest
     return out
 
 
+def time_to_height(k: Kick, height: float) -> float | None:
+    """When kick ``k`` (its ``path`` kept) first reaches ``height`` above its start (s, linear
+    between its steps), or None if it tops below."""
+    hs = [ankle_heights(dict(zip(LEG, th)), dict(zip(LEG, k.path[0])))[0] for th in k.path]
+    for i in range(1, len(hs)):
+        if hs[i] >= height:
+            return (i - 1 + (height - hs[i - 1]) / (hs[i] - hs[i - 1])) * DT
+    return None
+
+
 def lost(kicks: list[Kick], i: int) -> float:
     """Fraction of kick 1's ankle height (Table 5's zero) lost by kick ``i``."""
     at = {k.number: k for k in kicks}

@@ -74,7 +74,7 @@ pub struct RepeatedKick {
 pub enum Start {
     /// The problem's own first guess, through all its smoothing stages.
     Cold,
-    /// The last kick's solution, its last stage only.
+    /// The last kick's solution, through the problem's stages.
     Warm,
 }
 
@@ -122,10 +122,10 @@ pub fn repeat(
             None => (kick::optimize(model, &cold)?, Start::Cold),
             Some(last) => {
                 let warm = KickProblem {
+                    // Through every stage again: from the last kick's solution (sharp, of
+                    // the last stage) the sharp stage alone often fails where the blended
+                    // one first converges (and the sharp one then from it).
                     warm_start: Some(last.kick.trajectory.clone()),
-                    // From the last kick the final stage alone converges: the earlier
-                    // stages are there to leave the straight-line guess.
-                    smoothing: p.smoothing.last().cloned().into_iter().collect(),
                     max_iterations: p.max_iterations.min(s.warm_iterations),
                     ..cold.clone()
                 };

@@ -146,20 +146,7 @@ fn kick_command(a: KickArgs) -> Result<(), String> {
     )?;
     let svg = a.out.join("kick.svg");
     std::fs::write(&svg, figure(&model, &k)).map_err(|e| format!("{}: {e}", svg.display()))?;
-    println!(
-        "t_f = {:.4} s: hip flexion {:.2} deg, knee {:.2} deg, ankle +{:.4} m; {:?}; \
-         {} variables, {} constraints, {} Jacobian nonzeros, {} iterations, {:.2} s",
-        k.final_time,
-        k.final_posture[0].to_degrees(),
-        k.final_posture[1].to_degrees(),
-        k.ankle_height,
-        k.status,
-        k.variables,
-        k.constraints,
-        k.jacobian_nonzeros,
-        k.iterations,
-        k.solve_time.as_secs_f64()
-    );
+    println!("{k}");
     eprintln!(
         "wrote {}/kick_states.sto, kick_controls.sto, kick.svg",
         a.out.display()

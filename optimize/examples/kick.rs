@@ -68,20 +68,7 @@ fn main() {
             p.smoothing = if i == 0 { first.clone() } else { vec![stage] };
             let k = kick::optimize(&model, &p).expect("a kick");
             println!("smoothing {stage:?}:");
-            println!(
-                "N = {nodes}: {:?}, t_f = {:.4} s, ankle +{:.4} m, hip {:.2} deg, knee {:.2} deg; \
-             {} variables, {} constraints, {} Jacobian nonzeros, {} iterations, {:.2} s",
-                k.status,
-                k.final_time,
-                k.ankle_height,
-                k.final_posture[0].to_degrees(),
-                k.final_posture[1].to_degrees(),
-                k.variables,
-                k.constraints,
-                k.jacobian_nonzeros,
-                k.iterations,
-                k.solve_time.as_secs_f64()
-            );
+            println!("N = {nodes}: {k}");
             let mut leg = kick::kick_leg(&model, p.tendon).expect("the leg");
             match kick::resimulate(&mut leg, &k.trajectory, 1e-10) {
             Ok(xf) => println!(

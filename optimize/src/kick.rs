@@ -170,6 +170,28 @@ pub struct Kick {
     pub driven: Vec<usize>,
 }
 
+/// `t_f = ... s: hip flexion ... deg, knee ... deg, ankle +... m; <status>; <size>,
+/// iterations, time`: the line the command prints.
+impl std::fmt::Display for Kick {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "t_f = {:.4} s: hip flexion {:.2} deg, knee {:.2} deg, ankle +{:.4} m; {:?}; \
+             {} variables, {} constraints, {} Jacobian nonzeros, {} iterations, {:.2} s",
+            self.final_time,
+            self.final_posture[0].to_degrees(),
+            self.final_posture[1].to_degrees(),
+            self.ankle_height,
+            self.status,
+            self.variables,
+            self.constraints,
+            self.jacobian_nonzeros,
+            self.iterations,
+            self.solve_time.as_secs_f64()
+        )
+    }
+}
+
 /// The leg of the kick on `model`.
 pub fn kick_leg(model: &Model, tendon: TendonModel) -> Result<FreeLeg, crate::LegError> {
     let mut pelvis = [0.0; PELVIS_DOF];

@@ -9,13 +9,21 @@
 //!   `Thelen::compliant_bounds`, with [`FiberVelocity::StiffnessSplit`] of this instant's
 //!   lengthening speed (OpenSim's `equilibrateMuscles` rule), or [`FiberVelocity::Zero`].
 //! - a whole leg without allocating: [`bounds_into`].
+//!
+//! OpenSim's `Millard2012EquilibriumMuscle` (Rajagopal et al. 2016's muscles, issue 34): its
+//! curves so far, [`MillardCurves`] from [`MillardParams`] ([`millard`], built by
+//! [`millard_curves`] of [`bezier`] segments).
+pub mod bezier;
 pub mod curves;
 pub mod derivatives;
+pub mod millard;
+pub mod millard_curves;
 pub mod params;
 pub mod pennation;
 pub mod thelen;
 
 pub use derivatives::FiberRate;
+pub use millard::{MillardCurves, MillardParams};
 pub use params::ThelenParams;
 pub use thelen::{
     bounds_into, Equilibrium, EquilibriumStatus, FiberVelocity, ForceBounds, RigidFiber,

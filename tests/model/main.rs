@@ -12,6 +12,7 @@ mod model_forward_opensim;
 mod model_geometry;
 mod model_import_legacy;
 mod model_inverse_dynamics;
+mod model_millard;
 mod model_muscle_groups;
 mod model_natural_spline;
 mod model_no_alloc;

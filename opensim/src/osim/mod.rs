@@ -15,12 +15,16 @@
 //! no coordinate of the model: the axes it drives follow the independent one through the
 //! coupler), Thelen2003Muscle with GeometryPath of PathPoint, ConditionalPathPoint and
 //! MovingPathPoint. [`import_skeleton_str`] reads the skeleton alone, for models whose muscles
-//! are not read yet (Millard2012EquilibriumMuscle). Anything else the leg depends on
+//! are not read into the model yet (Millard2012EquilibriumMuscle); [`import_millard_str`]
+//! reads those muscles' parameters and curves (`millard`). Anything else the leg depends on
 //! (wrapping, other constraints, other joint or muscle classes) is an error that names the
 //! element and its owner; it is never skipped silently. The `<defaults>` block describes no
 //! element of the skeleton and is not read.
 mod legacy;
+mod millard;
 mod source;
+
+pub use millard::import_millard_str;
 
 use myofmu::model::functions::{Function, Spline};
 use myofmu::model::{

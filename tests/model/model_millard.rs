@@ -1,0 +1,126 @@
+//! The Millard2012EquilibriumMuscles of Rajagopal et al. (2016) and its 2023 revision (issue
+//! 34 point 3): every muscle of both legs read by `osim::import_millard_str`, its properties
+//! and its four curves (value and slope, inside the curves' domains and on the extrapolating
+//! lines beyond) against OpenSim 4.6's on the same file, sampled now by
+//! `myofmu_tools.opensim.millard_curves`.
+use crate::support::common;
+use myofmu::muscle::bezier::SmoothSegmented;
+use myofmu::muscle::{MillardCurves, MillardParams};
+use myofmu_opensim::osim;
+use std::collections::BTreeMap;
+
+const MODELS: [&str; 2] = ["Rajagopal2016.osim", "RajagopalLaiUhlrich2023.osim"];
+
+/// The relative error of `ours` against OpenSim's `theirs`, relative to max(|theirs|, 1) (a
+/// curve near zero is compared in units of the maximum isometric force).
+fn rel(ours: f64, theirs: f64) -> f64 {
+    (ours - theirs).abs() / theirs.abs().max(1.0)
+}
+
+fn curve<'a>(c: &'a MillardCurves, name: &str) -> &'a SmoothSegmented {
+    match name {
+        "ActiveForceLengthCurve" => &c.active_force_length,
+        "ForceVelocityCurve" => &c.force_velocity,
+        "FiberForceLengthCurve" => &c.fiber_force_length,
+        "TendonForceLengthCurve" => &c.tendon_force_length,
+        other => panic!("no curve {other}"),
+    }
+}
+
+fn property(p: &MillardParams, name: &str) -> f64 {
+    match name {
+        "max_isometric_force" => p.max_isometric_force,
+        "optimal_fiber_length" => p.optimal_fiber_length,
+        "tendon_slack_length" => p.tendon_slack_length,
+        "pennation_angle_at_optimal" => p.pennation_angle_at_optimal,
+        "max_contraction_velocity" => p.max_contraction_velocity,
+        "ignore_tendon_compliance" => f64::from(u8::from(p.ignore_tendon_compliance)),
+        "fiber_damping" => p.fiber_damping,
+        other => panic!("no property {other}"),
+    }
+}
+
+#[test]
+fn millard_curves_match_opensim_for_every_muscle_of_both_legs() {
+    for file in MODELS {
+        let Some(path) = common::reference(&format!("models/{file}")) else {
+            return;
+        };
+        let xml = std::fs::read_to_string(path).unwrap();
+        let muscles = osim::import_millard_str(&xml).unwrap_or_else(|e| panic!("{file}: {e}"));
+        for side in ["_r", "_l"] {
+            let n = muscles.iter().filter(|(m, _)| m.ends_with(side)).count();
+            assert_eq!(n, 40, "{file}: 40 muscles per leg ({side})");
+        }
+        let Some(t) = common::opensim_csv("opensim.millard_curves", file, &["301"]) else {
+            return;
+        };
+        let built: BTreeMap<&str, (MillardCurves, &MillardParams)> = muscles
+            .iter()
+            .map(|(m, p)| (m.as_str(), (MillardCurves::new(m, p).unwrap(), p)))
+            .collect();
+        let mut worst: BTreeMap<String, (f64, f64, String)> = BTreeMap::new();
+        let mut seen = std::collections::BTreeSet::new();
+        let mut outside = 0;
+        for row in 0..t.rows.len() {
+            let m = t.s(row, "muscle");
+            let (c, p) = built
+                .get(m)
+                .unwrap_or_else(|| panic!("{file}: OpenSim has muscle {m}, the import has not"));
+            seen.insert(m.to_string());
+            let what = t.s(row, "curve");
+            if let Some(prop) = what.strip_prefix("property:") {
+                assert_eq!(property(p, prop), t.f(row, "value"), "{file} {m} {prop}");
+                continue;
+            }
+            let x = t.f(row, "x");
+            let f = curve(c, what);
+            let [lo, hi] = f.domain();
+            outside += usize::from(x < lo || x > hi);
+            let (y, dy) = f.value_and_derivative(x);
+            let (ey, edy) = (rel(y, t.f(row, "value")), rel(dy, t.f(row, "derivative")));
+            let w = worst.entry(what.to_string()).or_default();
+            if ey.max(edy) > w.0.max(w.1) {
+                w.2 = format!("{m} at {x}");
+            }
+            w.0 = w.0.max(ey);
+            w.1 = w.1.max(edy);
+        }
+        assert_eq!(seen.len(), muscles.len(), "{file}: every muscle compared");
+        assert!(outside > 0, "{file}: the extrapolation is compared too");
+        for (what, (ey, edy, at)) in &worst {
+            eprintln!("{file} {what}: worst relative error value {ey:.1e}, slope {edy:.1e} ({at})");
+            assert!(
+                *ey < 1e-9 && *edy < 1e-9,
+                "{file} {what}: {ey:e} {edy:e} at {at}"
+            );
+        }
+        assert_eq!(worst.len(), 4, "{file}: all four curves compared");
+    }
+}
+
+/// Rajagopal et al. 2016 gives some muscles a rigid tendon; the 2023 revision none, and it
+/// gives each muscle its own passive curve (all three optional FiberForceLengthCurve
+/// parameters), the 2016 file OpenSim's fitted one.
+#[test]
+fn millard_tendon_modes_and_passive_curves_are_read_per_file() {
+    for file in MODELS {
+        let Some(path) = common::reference(&format!("models/{file}")) else {
+            return;
+        };
+        let xml = std::fs::read_to_string(path).unwrap();
+        let m = osim::import_millard_str(&xml).unwrap();
+        let rigid = m.iter().filter(|(_, p)| p.ignore_tendon_compliance).count();
+        let own_passive = m
+            .iter()
+            .filter(|(_, p)| p.fiber_force_length.curviness.is_some())
+            .count();
+        if file == "Rajagopal2016.osim" {
+            assert!(rigid > 0 && rigid < m.len(), "{file}: {rigid} rigid");
+            assert_eq!(own_passive, 0, "{file}");
+        } else {
+            assert_eq!(rigid, 0, "{file}");
+            assert_eq!(own_passive, m.len(), "{file}");
+        }
+    }
+}

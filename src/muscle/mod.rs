@@ -11,19 +11,22 @@
 //! - a whole leg without allocating: [`bounds_into`].
 //!
 //! OpenSim's `Millard2012EquilibriumMuscle` (Rajagopal et al. 2016's muscles, issue 34): its
-//! curves so far, [`MillardCurves`] from [`MillardParams`] ([`millard`], built by
-//! [`millard_curves`] of [`bezier`] segments).
+//! curves, [`MillardCurves`] from [`MillardParams`] ([`millard`], built by [`millard_curves`]
+//! of [`bezier`] segments), and its rigid-tendon force and bounds ([`Millard`]); the compliant
+//! tendon's equilibrium is not implemented yet.
 pub mod bezier;
 pub mod curves;
 pub mod derivatives;
 pub mod millard;
 pub mod millard_curves;
+pub mod millard_rigid;
 pub mod params;
 pub mod pennation;
 pub mod thelen;
 
 pub use derivatives::FiberRate;
 pub use millard::{MillardCurves, MillardParams};
+pub use millard_rigid::Millard;
 pub use params::ThelenParams;
 pub use thelen::{
     bounds_into, Equilibrium, EquilibriumStatus, FiberVelocity, ForceBounds, RigidFiber,

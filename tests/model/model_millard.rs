@@ -124,3 +124,65 @@ fn millard_tendon_modes_and_passive_curves_are_read_per_file() {
         }
     }
 }
+
+/// Every muscle of both files with its tendon made rigid (as OpenSim's helper makes them):
+/// the tendon force at activation 0 (OpenSim clamps it to `minimum_activation`), 0.5 and 1
+/// at OpenSim's path lengths and lengthening speeds of random postures and speeds, against
+/// OpenSim 4.6's `getTendonForce`. The bounds (`rigid_bounds`) are its forces at the two ends.
+#[test]
+fn millard_rigid_tendon_forces_match_opensim_at_random_postures() {
+    for file in MODELS {
+        let Some(path) = common::reference(&format!("models/{file}")) else {
+            return;
+        };
+        let xml = std::fs::read_to_string(path).unwrap();
+        let muscles: BTreeMap<String, myofmu::muscle::Millard> = osim::import_millard_str(&xml)
+            .unwrap()
+            .into_iter()
+            .map(|(n, mut p)| {
+                p.ignore_tendon_compliance = true;
+                let m = myofmu::muscle::Millard::new(&n, &p).unwrap();
+                (n, m)
+            })
+            .collect();
+        let Some(t) = common::opensim_csv("opensim.millard_rigid", file, &["20", "34", "4"]) else {
+            return;
+        };
+        let (mut worst, mut at) = (0.0f64, String::new());
+        let (mut zero, mut pulling) = (0, 0);
+        for row in 0..t.rows.len() {
+            let name = t.s(row, "muscle");
+            let m = &muscles[name];
+            let (a, lmt, vmt) = (
+                t.f(row, "activation"),
+                t.f(row, "length"),
+                t.f(row, "speed"),
+            );
+            let theirs = t.f(row, "force");
+            let ours = m.rigid_tendon_force(a, lmt, vmt);
+            let e = (ours - theirs).abs() / theirs.abs().max(1.0);
+            if e > worst {
+                (worst, at) = (
+                    e,
+                    format!("{name} a {a} at {lmt} m, {vmt} m/s: {ours} vs {theirs} N"),
+                );
+            }
+            if theirs == 0.0 {
+                zero += 1;
+            } else {
+                pulling += 1;
+            }
+            let b = m.rigid_bounds(lmt, vmt);
+            assert!(
+                b.f_min <= ours && ours <= b.f_max,
+                "{file} {name}: {b:?} {ours}"
+            );
+        }
+        eprintln!(
+            "{file}: rigid tendon, {} forces ({zero} zero), worst error {worst:.1e} of max(F, 1 N) ({at})",
+            t.rows.len()
+        );
+        assert!(pulling > zero, "{file}: most samples pull");
+        assert!(worst < 1e-9, "{file}: {worst:e} at {at}");
+    }
+}

@@ -7,7 +7,9 @@
 //! `max_isometric_force`. Each builder checks its parameters as the factory does.
 use super::bezier::{corner, scale_curviness, Corner, SmoothSegmented};
 
-fn check(ok: bool, curve: &str, what: &str) -> Result<(), String> {
+/// Err naming the curve unless `ok`; the message is only formatted for an error, so a valid
+/// curve is built without allocating.
+fn check(ok: bool, curve: &str, what: impl std::fmt::Display) -> Result<(), String> {
     if ok {
         Ok(())
     } else {
@@ -37,7 +39,7 @@ pub fn active_force_length(
     check(
         dydx >= 0.0 && dydx < upper,
         name,
-        &format!("shallow_ascending_slope must be in [0, {upper})"),
+        format_args!("shallow_ascending_slope must be in [0, {upper})"),
     )?;
     check(
         (0.0..=1.0).contains(&curviness),
@@ -126,7 +128,7 @@ pub fn force_velocity(s: &ForceVelocityShape) -> Result<SmoothSegmented, String>
         check(
             (0.0..=1.0).contains(&v),
             name,
-            &format!("{what} must be in [0, 1]"),
+            format_args!("{what} must be in [0, 1]"),
         )?;
     }
     let cc = scale_curviness(s.concentric_curviness);
@@ -169,7 +171,7 @@ pub fn fiber_force_length(
     check(
         k_iso > 1.0 / (e_iso - e_zero),
         name,
-        &format!(
+        format_args!(
             "stiffness_at_one_norm_force must be > 1/(eIso - eZero) = {}",
             1.0 / (e_iso - e_zero)
         ),
@@ -221,7 +223,7 @@ pub fn tendon_force_length(
     check(
         k_iso > 1.0 / e_iso,
         name,
-        &format!(
+        format_args!(
             "stiffness_at_one_norm_force must be > 1/eIso = {}",
             1.0 / e_iso
         ),

@@ -43,16 +43,40 @@ fn property(p: &MillardParams, name: &str) -> f64 {
 #[test]
 fn millard_curves_match_opensim_for_every_muscle_of_both_legs() {
     for file in MODELS {
+        compare_curves(file, false);
+    }
+}
+
+/// The same with every muscle undamped (`fiber_damping` 0, set in both): the classic Hill
+/// model's wiring of the curves where the tendon is compliant (the active curve's minimum
+/// raised to 0.1, the force-velocity slopes at vmax to half those near it).
+#[test]
+fn millard_classic_hill_curves_match_opensim() {
+    for file in MODELS {
+        compare_curves(file, true);
+    }
+}
+
+fn compare_curves(file: &str, undamped: bool) {
+    {
         let Some(path) = common::reference(&format!("models/{file}")) else {
             return;
         };
         let xml = std::fs::read_to_string(path).unwrap();
-        let muscles = osim::import_millard_str(&xml).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let mut muscles = osim::import_millard_str(&xml).unwrap_or_else(|e| panic!("{file}: {e}"));
         for side in ["_r", "_l"] {
             let n = muscles.iter().filter(|(m, _)| m.ends_with(side)).count();
             assert_eq!(n, 40, "{file}: 40 muscles per leg ({side})");
         }
-        let Some(t) = common::opensim_csv("opensim.millard_curves", file, &["301"]) else {
+        let args: &[&str] = if undamped {
+            for (_, p) in &mut muscles {
+                p.fiber_damping = 0.0;
+            }
+            &["301", "undamped"]
+        } else {
+            &["301"]
+        };
+        let Some(t) = common::opensim_csv("opensim.millard_curves", file, args) else {
             return;
         };
         let built: BTreeMap<&str, (MillardCurves, &MillardParams)> = muscles
@@ -89,7 +113,10 @@ fn millard_curves_match_opensim_for_every_muscle_of_both_legs() {
         assert_eq!(seen.len(), muscles.len(), "{file}: every muscle compared");
         assert!(outside > 0, "{file}: the extrapolation is compared too");
         for (what, (ey, edy, at)) in &worst {
-            eprintln!("{file} {what}: worst relative error value {ey:.1e}, slope {edy:.1e} ({at})");
+            let mode = if undamped { " (undamped)" } else { "" };
+            eprintln!(
+                "{file}{mode} {what}: worst relative error value {ey:.1e}, slope {edy:.1e} ({at})"
+            );
             assert!(
                 *ey < 1e-9 && *edy < 1e-9,
                 "{file} {what}: {ey:e} {edy:e} at {at}"
@@ -185,4 +212,31 @@ fn millard_rigid_tendon_forces_match_opensim_at_random_postures() {
         assert!(pulling > zero, "{file}: most samples pull");
         assert!(worst < 1e-9, "{file}: {worst:e} at {at}");
     }
+}
+
+/// Building the curves allocates nothing, nor does evaluating them or the rigid tendon force.
+#[test]
+fn millard_curves_and_rigid_force_allocate_nothing() {
+    use crate::support::alloc_counter::allocations;
+    let mut p = MillardParams::with_defaults(1000.0, 0.1, 0.2);
+    p.pennation_angle_at_optimal = 0.2;
+    let before = allocations();
+    let m = myofmu::muscle::Millard::new("m", &p).unwrap();
+    let mut sum = 0.0;
+    for k in 0..1000 {
+        let x = 0.2 + 2e-3 * k as f64;
+        for f in [
+            &m.curves.active_force_length,
+            &m.curves.force_velocity,
+            &m.curves.fiber_force_length,
+            &m.curves.tendon_force_length,
+        ] {
+            let (y, dy) = f.value_and_derivative(x - 1.0);
+            sum += y + dy;
+        }
+        sum += m.rigid_tendon_force(0.5, 0.2 + 0.1 * x, x - 1.0);
+    }
+    let n = allocations() - before;
+    assert!(sum.is_finite());
+    assert_eq!(n, 0, "{n} allocations");
 }

@@ -9,7 +9,12 @@ linear extrapolation), and at the domain's two ends: ``calcValue(x)`` and
 ``calcDerivative(x, 1)``. Then the muscle's properties the importer reads, one row each
 (curve ``property:<name>``, the value in ``value``).
 
-    PYTHONPATH=python python -m myofmu_tools.opensim.millard_curves MODEL.osim N OUT.csv
+With a fourth argument ``undamped``, every such muscle's ``fiber_damping`` is set to 0 first:
+the classic Hill model, whose wiring of the curves differs (the active curve's minimum at
+least 0.1, the force-velocity slopes at vmax at least half those near it) where the tendon is
+compliant.
+
+    PYTHONPATH=python python -m myofmu_tools.opensim.millard_curves MODEL.osim N [undamped] OUT.csv
 
 Columns: muscle, curve, x, value, derivative.
 """
@@ -30,14 +35,19 @@ PROPERTIES = ("max_isometric_force", "optimal_fiber_length", "tendon_slack_lengt
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    if len(argv) != 3:
+    if len(argv) not in (3, 4) or (len(argv) == 4 and argv[2] != "undamped"):
         print(__doc__, file=sys.stderr)
         return 2
-    model_file, n, out = argv[0], int(argv[1]), argv[2]
+    model_file, n, out = argv[0], int(argv[1]), argv[-1]
     import opensim as osim
 
     osim.Logger.setLevelString("error")
     model = osim.Model(model_file)
+    if len(argv) == 4:
+        for k in range(model.getMuscles().getSize()):
+            m = osim.Millard2012EquilibriumMuscle.safeDownCast(model.getMuscles().get(k))
+            if m is not None:
+                m.set_fiber_damping(0.0)
     model.initSystem()
     rows = []
     muscles = model.getMuscles()

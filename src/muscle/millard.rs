@@ -171,6 +171,10 @@ pub struct MillardCurves {
     pub active_force_length: SmoothSegmented,
     /// f_V(normalised fiber velocity), in [-1, 1] between the vmax.
     pub force_velocity: SmoothSegmented,
+    /// The normalised fiber velocity of a force-velocity multiplier: the inverse of
+    /// `force_velocity` between the near-vmax points, with end slopes half the near ones
+    /// (`fvInvCurve`, for the undamped compliant model).
+    pub force_velocity_inverse: SmoothSegmented,
     /// f_PE(normalised fiber length).
     pub fiber_force_length: SmoothSegmented,
     /// f_T(tendon length / tendon_slack_length).
@@ -207,9 +211,15 @@ impl MillardCurves {
             fv.concentric_slope_at_vmax = fv.concentric_slope_at_vmax.min(0.0);
             fv.eccentric_slope_at_vmax = fv.eccentric_slope_at_vmax.min(0.0);
         }
+        let fv_inv = ForceVelocityParams {
+            concentric_slope_at_vmax: fv.concentric_slope_near_vmax * 0.5,
+            eccentric_slope_at_vmax: fv.eccentric_slope_near_vmax * 0.5,
+            ..fv
+        };
         Ok(MillardCurves {
             active_force_length: active_force_length(&fal).map_err(e)?,
             force_velocity: force_velocity(&fv).map_err(e)?,
+            force_velocity_inverse: factory::force_velocity_inverse(&shape(&fv_inv)).map_err(e)?,
             fiber_force_length: fiber_force_length(&p.fiber_force_length).map_err(e)?,
             tendon_force_length: tendon_force_length(&p.tendon_force_length).map_err(e)?,
         })
@@ -233,7 +243,11 @@ pub fn active_force_length(p: &ActiveForceLengthParams) -> Result<SmoothSegmente
 
 /// `ForceVelocityCurve::createSimTKFunction`.
 pub fn force_velocity(p: &ForceVelocityParams) -> Result<SmoothSegmented, String> {
-    factory::force_velocity(&ForceVelocityShape {
+    factory::force_velocity(&shape(p))
+}
+
+fn shape(p: &ForceVelocityParams) -> ForceVelocityShape {
+    ForceVelocityShape {
         max_eccentric_velocity_force_multiplier: p.max_eccentric_velocity_force_multiplier,
         concentric_slope_at_vmax: p.concentric_slope_at_vmax,
         concentric_slope_near_vmax: p.concentric_slope_near_vmax,
@@ -242,7 +256,7 @@ pub fn force_velocity(p: &ForceVelocityParams) -> Result<SmoothSegmented, String
         eccentric_slope_near_vmax: p.eccentric_slope_near_vmax,
         concentric_curviness: p.concentric_curviness,
         eccentric_curviness: p.eccentric_curviness,
-    })
+    }
 }
 
 /// The optional three all given, or none (OpenSim's fitted values `fitted`); else an error.
@@ -374,10 +388,34 @@ mod tests {
     }
 
     #[test]
+    fn the_inverse_force_velocity_curve_inverts_it_in_the_classic_hill_model() {
+        // Undamped and compliant, the force-velocity curve's slopes at vmax are raised to the
+        // inverse's (half those near vmax), so the two are inverses between -vmax and vmax; in
+        // the damped model they differ (the inverse is then only a first guess).
+        let mut p = MillardParams::with_defaults(1000.0, 0.1, 0.2);
+        p.fiber_damping = 0.0;
+        let c = MillardCurves::new("undamped", &p).unwrap();
+        for k in 0..=200 {
+            let v = -1.0 + 0.01 * k as f64;
+            let (f, df) = c.force_velocity.value_and_derivative(v);
+            let (back, dback) = c.force_velocity_inverse.value_and_derivative(f);
+            assert!((back - v).abs() < 1e-12, "v {v}: {back}");
+            assert!((dback * df - 1.0).abs() < 1e-9, "v {v}: {dback} {df}");
+        }
+        // Beyond vmax the inverse has the finite end slopes 1/(half the near slopes), in
+        // the damped model too.
+        let d = defaults();
+        assert_eq!(d.force_velocity_inverse.derivative(-0.1), 1.0 / 0.125);
+        assert_eq!(d.force_velocity_inverse.derivative(2.0), 1.0 / 0.075);
+        assert_ne!(d.force_velocity.value(-0.95), c.force_velocity.value(-0.95));
+    }
+
+    #[test]
     fn the_curves_are_c1_at_their_joints_and_ends() {
         let c = defaults();
         assert_c1_at_joints(&c.active_force_length, "active force-length");
         assert_c1_at_joints(&c.force_velocity, "force-velocity");
+        assert_c1_at_joints(&c.force_velocity_inverse, "force-velocity inverse");
         assert_c1_at_joints(&c.fiber_force_length, "fiber force-length");
         assert_c1_at_joints(&c.tendon_force_length, "tendon force-length");
     }

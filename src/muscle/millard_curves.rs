@@ -1,7 +1,7 @@
 //! The four curves of OpenSim's `Millard2012EquilibriumMuscle` as opensim-core's
 //! `SmoothSegmentedFunctionFactory` builds them from their parameters (Millard et al. 2013,
 //! J Biomech Eng 135(2); `OpenSim/Common/SmoothSegmentedFunctionFactory.cpp`): active
-//! force-length, force-velocity, fiber (passive) force-length and tendon force-length, each a
+//! force-length, force-velocity (and its inverse), fiber (passive) force-length and tendon force-length, each a
 //! [`SmoothSegmented`] of quintic Bezier corners. Lengths in optimal fiber (tendon slack)
 //! lengths, velocities in `max_contraction_velocity * optimal_fiber_length`, forces in
 //! `max_isometric_force`. Each builder checks its parameters as the factory does.
@@ -92,6 +92,65 @@ pub struct ForceVelocityShape {
 pub fn force_velocity(s: &ForceVelocityShape) -> Result<SmoothSegmented, String> {
     let name = "ForceVelocityCurve";
     let fmax_e = s.max_eccentric_velocity_force_multiplier;
+    let (dydx_c, dydx_e) = (s.concentric_slope_at_vmax, s.eccentric_slope_at_vmax);
+    check(
+        (0.0..1.0).contains(&dydx_c),
+        name,
+        "concentric_slope_at_vmax must be in [0, 1)",
+    )?;
+    check(
+        s.concentric_slope_near_vmax > dydx_c && s.concentric_slope_near_vmax <= 1.0,
+        name,
+        "concentric_slope_near_vmax must be in (concentric_slope_at_vmax, 1]",
+    )?;
+    check(
+        dydx_e >= 0.0 && dydx_e < fmax_e - 1.0,
+        name,
+        "eccentric_slope_at_vmax must be in [0, max_eccentric_velocity_force_multiplier - 1)",
+    )?;
+    let p = force_velocity_corners(s, name)?;
+    Ok(SmoothSegmented::new(
+        &p,
+        [[-1.0, 0.0, dydx_c], [1.0, fmax_e, dydx_e]],
+    ))
+}
+
+/// `createFiberForceVelocityInverseCurve`: the force-velocity curve's corners with x and y
+/// swapped, so velocity of force multiplier, over [0, fmaxE]; its slopes at vmax must be
+/// positive (the inverse's end slopes are their reciprocals). Millard's muscle builds it with
+/// the slopes at vmax half those near it, for the undamped compliant model's fiber velocity
+/// (Millard et al. 2013, Eqn. 6).
+pub fn force_velocity_inverse(s: &ForceVelocityShape) -> Result<SmoothSegmented, String> {
+    let name = "ForceVelocityInverseCurve";
+    let fmax_e = s.max_eccentric_velocity_force_multiplier;
+    let (dydx_c, dydx_e) = (s.concentric_slope_at_vmax, s.eccentric_slope_at_vmax);
+    let significant = f64::EPSILON.powf(7.0 / 8.0);
+    check(
+        dydx_c > significant && dydx_c < 1.0,
+        name,
+        "concentric_slope_at_vmax must be in (0, 1)",
+    )?;
+    check(
+        s.concentric_slope_near_vmax > dydx_c && s.concentric_slope_near_vmax < 1.0,
+        name,
+        "concentric_slope_near_vmax must be in (concentric_slope_at_vmax, 1)",
+    )?;
+    check(
+        dydx_e > significant && dydx_e < fmax_e - 1.0,
+        name,
+        "eccentric_slope_at_vmax must be in (0, max_eccentric_velocity_force_multiplier - 1)",
+    )?;
+    let p = force_velocity_corners(s, name)?.map(|c| Corner { x: c.y, y: c.x });
+    Ok(SmoothSegmented::new(
+        &p,
+        [[0.0, -1.0, 1.0 / dydx_c], [fmax_e, 1.0, 1.0 / dydx_e]],
+    ))
+}
+
+/// The four corners of the force-velocity curve, with the checks the two factory functions
+/// share.
+fn force_velocity_corners(s: &ForceVelocityShape, name: &str) -> Result<[Corner; 4], String> {
+    let fmax_e = s.max_eccentric_velocity_force_multiplier;
     let (dydx_c, dydx_near_c) = (s.concentric_slope_at_vmax, s.concentric_slope_near_vmax);
     let (dydx_e, dydx_near_e) = (s.eccentric_slope_at_vmax, s.eccentric_slope_near_vmax);
     let dydx_iso = s.isometric_slope;
@@ -100,22 +159,7 @@ pub fn force_velocity(s: &ForceVelocityShape) -> Result<SmoothSegmented, String>
         name,
         "max_eccentric_velocity_force_multiplier must be > 1",
     )?;
-    check(
-        (0.0..1.0).contains(&dydx_c),
-        name,
-        "concentric_slope_at_vmax must be in [0, 1)",
-    )?;
-    check(
-        dydx_near_c > dydx_c && dydx_near_c <= 1.0,
-        name,
-        "concentric_slope_near_vmax must be in (concentric_slope_at_vmax, 1]",
-    )?;
     check(dydx_iso > 1.0, name, "isometric_slope must be > 1")?;
-    check(
-        dydx_e >= 0.0 && dydx_e < fmax_e - 1.0,
-        name,
-        "eccentric_slope_at_vmax must be in [0, max_eccentric_velocity_force_multiplier - 1)",
-    )?;
     check(
         dydx_near_e >= dydx_e && dydx_near_e < fmax_e - 1.0,
         name,
@@ -140,16 +184,12 @@ pub fn force_velocity(s: &ForceVelocityShape) -> Result<SmoothSegmented, String>
     let (xe, ye) = (1.0, fmax_e);
     let x_near_e = 0.9;
     let y_near_e = ye + 0.5 * dydx_near_e * (x_near_e - xe) + 0.5 * dydx_e * (x_near_e - xe);
-    let p = [
+    Ok([
         corner(xc, yc, dydx_c, x_near_c, y_near_c, dydx_near_c, cc)?,
         corner(x_near_c, y_near_c, dydx_near_c, x_iso, y_iso, dydx_iso, cc)?,
         corner(x_iso, y_iso, dydx_iso, x_near_e, y_near_e, dydx_near_e, ce)?,
         corner(x_near_e, y_near_e, dydx_near_e, xe, ye, dydx_e, ce)?,
-    ];
-    Ok(SmoothSegmented::new(
-        &p,
-        [[xc, yc, dydx_c], [xe, ye, dydx_e]],
-    ))
+    ])
 }
 
 /// `createFiberForceLengthCurve(eZero, eIso, kLow, kIso, curviness)`: zero up to the strain

@@ -1,7 +1,7 @@
 //! The Millard2012EquilibriumMuscles of Rajagopal et al. (2016) and its 2023 revision (issue
 //! 34 point 3): every muscle of both legs read by `osim::import_millard_str`, its properties
-//! and its four curves (value and slope, inside the curves' domains and on the extrapolating
-//! lines beyond) against OpenSim 4.6's on the same file, sampled now by
+//! and its four curves and the force-velocity inverse (value and slope, inside the curves'
+//! domains and on the extrapolating lines beyond) against OpenSim 4.6's on the same file, sampled now by
 //! `myofmu_tools.opensim.millard_curves`.
 use crate::support::common;
 use myofmu::muscle::bezier::SmoothSegmented;
@@ -21,6 +21,7 @@ fn curve<'a>(c: &'a MillardCurves, name: &str) -> &'a SmoothSegmented {
     match name {
         "ActiveForceLengthCurve" => &c.active_force_length,
         "ForceVelocityCurve" => &c.force_velocity,
+        "ForceVelocityInverseCurve" => &c.force_velocity_inverse,
         "FiberForceLengthCurve" => &c.fiber_force_length,
         "TendonForceLengthCurve" => &c.tendon_force_length,
         other => panic!("no curve {other}"),
@@ -122,7 +123,11 @@ fn compare_curves(file: &str, undamped: bool) {
                 "{file} {what}: {ey:e} {edy:e} at {at}"
             );
         }
-        assert_eq!(worst.len(), 4, "{file}: all four curves compared");
+        assert_eq!(
+            worst.len(),
+            5,
+            "{file}: all four curves and the inverse compared"
+        );
     }
 }
 

@@ -6,7 +6,9 @@ wired its curves as its ``extendFinalizeFromProperties`` does): its ActiveForceL
 ForceVelocityCurve, FiberForceLengthCurve and TendonForceLengthCurve, each at N points evenly
 over its domain (``getCurveDomain``) widened by a quarter of its width on each side (the
 linear extrapolation), and at the domain's two ends: ``calcValue(x)`` and
-``calcDerivative(x, 1)``. Then the muscle's properties the importer reads, one row each
+``calcDerivative(x, 1)``. The same for the ForceVelocityInverseCurve the muscle builds for
+itself (it has no getter): from its ForceVelocityCurve's parameters, the slopes at vmax half
+those near it, as ``extendFinalizeFromProperties`` does. Then the muscle's properties the importer reads, one row each
 (curve ``property:<name>``, the value in ``value``).
 
 With a fourth argument ``undamped``, every such muscle's ``fiber_damping`` is set to 0 first:
@@ -55,8 +57,14 @@ def main(argv: list[str] | None = None) -> int:
         m = osim.Millard2012EquilibriumMuscle.safeDownCast(muscles.get(k))
         if m is None:
             continue
-        for curve in CURVES:
-            c = getattr(m, f"get{curve}")()
+        fv = m.getForceVelocityCurve()
+        inverse = osim.ForceVelocityInverseCurve(
+            fv.getConcentricSlopeNearVmax() * 0.5, fv.getConcentricSlopeNearVmax(),
+            fv.getIsometricSlope(), fv.getEccentricSlopeNearVmax() * 0.5,
+            fv.getEccentricSlopeNearVmax(), fv.getMaxEccentricVelocityForceMultiplier(),
+            fv.getConcentricCurviness(), fv.getEccentricCurviness())
+        for curve in CURVES + ("ForceVelocityInverseCurve",):
+            c = inverse if curve == "ForceVelocityInverseCurve" else getattr(m, f"get{curve}")()
             d = c.getCurveDomain()
             lo, hi = d.get(0), d.get(1)
             w = hi - lo

@@ -1,5 +1,5 @@
 //! OpenSim's `Millard2012EquilibriumMuscle` (Millard et al. 2013, J Biomech Eng 135(2)): its
-//! parameters as OpenSim names them, with OpenSim's defaults, and its four curves built from
+//! parameters as OpenSim names them, with OpenSim's defaults, and its curves built from
 //! them as the muscle's `extendFinalizeFromProperties` does
 //! (`OpenSim/Actuators/Millard2012EquilibriumMuscle.cpp` and the curve classes
 //! `ActiveForceLengthCurve.cpp`, `ForceVelocityCurve.cpp`, `FiberForceLengthCurve.cpp`,
@@ -164,7 +164,8 @@ impl MillardParams {
 /// opensim-core's `MIN_NONZERO_DAMPING_COEFFICIENT`.
 const MIN_NONZERO_DAMPING_COEFFICIENT: f64 = 0.001;
 
-/// The muscle's four curves, as `extendFinalizeFromProperties` leaves them.
+/// The muscle's four curves and the force-velocity inverse, as `extendFinalizeFromProperties`
+/// leaves them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MillardCurves {
     /// f_L(normalised fiber length).

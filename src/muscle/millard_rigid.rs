@@ -86,6 +86,7 @@ impl Millard {
         let active = fiso * (a * fal * fv);
         let passive = fiso * fpe + fiso * self.fiber_damping * dlce_n;
         let fm = (active + passive).max(0.0);
+        // Through the normalised tendon force, as OpenSim (`fse = fmAT / fiso`), to round-off.
         fm * cos / fiso * fiso
     }
 

@@ -13,6 +13,7 @@
 //! Variables: node `k` holds `(x_k, u_k)` at `k (n_x + n_u)`, then the midpoints' states,
 //! then `t_f` (fixed by equal bounds where the problem fixes the time). The initial state is
 //! fixed by its bounds; the terminal conditions are constraints on the last node's state.
+use myofmu::solver::{DormandPrince, OdeSettings, OdeStatus};
 use myofmu_nlp::Problem;
 use std::collections::HashMap;
 
@@ -86,6 +87,8 @@ pub struct Collocation<D, T> {
     cached: Vec<f64>,
     have_f: bool,
     have_j: bool,
+    /// States fixed at single nodes `(node, index, value)`, beyond the initial state.
+    fixed: Vec<(usize, usize, f64)>,
     /// Points evaluated (derivatives) and Jacobians, for the report.
     pub derivative_points: u64,
     pub jacobian_points: u64,
@@ -172,6 +175,7 @@ impl<D: Dynamics, T: Terminal<D>> Collocation<D, T> {
             cached: Vec::new(),
             have_f: false,
             have_j: false,
+            fixed: Vec::new(),
             derivative_points: 0,
             jacobian_points: 0,
         };
@@ -193,6 +197,15 @@ impl<D: Dynamics, T: Terminal<D>> Collocation<D, T> {
 
     pub fn nodes(&self) -> usize {
         self.nodes
+    }
+
+    /// Fixes state `index` at node `node` to `value` (by equal bounds): a prescribed path.
+    pub fn fix_state(&mut self, node: usize, index: usize, value: f64) {
+        assert!(
+            node < self.nodes && index < self.nx(),
+            "collocation: no such state"
+        );
+        self.fixed.push((node, index, value));
     }
     fn nx(&self) -> usize {
         self.dynamics.n_state()
@@ -409,6 +422,10 @@ impl<D: Dynamics, T: Terminal<D>> Problem for Collocation<D, T> {
         }
         let t = self.tf_index();
         (lower[t], upper[t]) = b.final_time;
+        for &(k, i, v) in &self.fixed {
+            let o = self.node(k) + i;
+            (lower[o], upper[o]) = (v, v);
+        }
     }
     fn constraint_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
         lower.iter_mut().for_each(|v| *v = 0.0);
@@ -517,4 +534,49 @@ impl<D: Dynamics, T: Terminal<D>> Problem for Collocation<D, T> {
         self.recipe = recipe;
         true
     }
+}
+
+/// The controls of `t` re-simulated by the ODE itself (Dormand–Prince at `tolerance`, the
+/// controls linear between the nodes as the program has them), from its first state: the
+/// state at t_f.
+pub fn resimulate<D: Dynamics>(
+    dynamics: &mut D,
+    t: &Trajectory,
+    tolerance: f64,
+) -> Result<Vec<f64>, OdeStatus> {
+    let mut x = t.state_at(0).to_vec();
+    let settings = OdeSettings {
+        rtol: tolerance,
+        atol: tolerance,
+        ..OdeSettings::default()
+    };
+    let mut dp = DormandPrince::new(x.len(), settings).expect("valid settings");
+    let mut u = vec![0.0; t.n_control];
+    // Node by node, so that no step straddles a kink of the linear controls.
+    for k in 0..t.time.len() - 1 {
+        let mut sys = |tt: f64, x: &[f64], dx: &mut [f64]| {
+            t.control(tt, &mut u);
+            dynamics.derivative(x, &u, dx)
+        };
+        let st = dp.integrate(&mut sys, t.time[k], t.time[k + 1], &mut x);
+        if !st.is_solved() {
+            return Err(st);
+        }
+    }
+    Ok(x)
+}
+
+/// `∫ Σ u_i² dt` of `t` by the transcription's Simpson rule (controls linear between nodes).
+pub fn effort(t: &Trajectory) -> f64 {
+    let n = t.time.len();
+    let mut s = 0.0;
+    for k in 0..n - 1 {
+        let h = t.time[k + 1] - t.time[k];
+        let (a, b) = (t.control_at(k), t.control_at(k + 1));
+        for (ua, ub) in a.iter().zip(b) {
+            let um = 0.5 * (ua + ub);
+            s += h / 6.0 * (ua * ua + 4.0 * um * um + ub * ub);
+        }
+    }
+    s
 }

@@ -14,7 +14,7 @@ use crate::collocation::{Bounds, Collocation, Dynamics, Objective, Terminal, Tra
 use crate::FreeLeg;
 use myofmu::model::{Model, PELVIS_DOF};
 use myofmu::muscle::TendonModel;
-use myofmu::solver::{DormandPrince, OdeSettings, OdeStatus};
+use myofmu::solver::OdeStatus;
 
 /// `python/myofmu_tools/experiments/kick.py`'s START: hip extension 15 degrees, knee flexion 40 degrees.
 pub const START: [f64; 2] = [
@@ -415,24 +415,5 @@ pub fn resimulate(
     t: &Trajectory,
     tolerance: f64,
 ) -> Result<Vec<f64>, OdeStatus> {
-    let mut x = t.state_at(0).to_vec();
-    let settings = OdeSettings {
-        rtol: tolerance,
-        atol: tolerance,
-        ..OdeSettings::default()
-    };
-    let mut dp = DormandPrince::new(x.len(), settings).expect("valid settings");
-    let mut u = vec![0.0; t.n_control];
-    // Node by node, so that no step straddles a kink of the linear controls.
-    for k in 0..t.time.len() - 1 {
-        let mut sys = |tt: f64, x: &[f64], dx: &mut [f64]| {
-            t.control(tt, &mut u);
-            leg.derivative(x, &u, dx)
-        };
-        let st = dp.integrate(&mut sys, t.time[k], t.time[k + 1], &mut x);
-        if !st.is_solved() {
-            return Err(st);
-        }
-    }
-    Ok(x)
+    crate::collocation::resimulate(leg, t, tolerance)
 }

@@ -6,8 +6,10 @@
 //! - [`FreeLeg`]: the leg with a few coordinates free, the rest held, and its Jacobian.
 //! - [`collocation`]: Hermite–Simpson direct collocation of any such ODE as a sparse NLP.
 //! - [`kick`]: the time-optimal kick (paper 002's experiment on paper 000's start).
+//! - [`press`]: the minimal-effort press of the clutch pedal (issue 33, point 6).
 pub mod collocation;
 pub mod dynamics;
 pub mod kick;
+pub mod press;
 
 pub use dynamics::{FreeLeg, LegError};

@@ -1,10 +1,12 @@
-//! `myofmu optimize kick`: the time-optimal kick by direct collocation of the leg's forward
-//! dynamics (myofmu-optimize), into OpenSim Storage files and a figure.
+//! `myofmu optimize kick`: the time-optimal kick, and `myofmu optimize press`: the
+//! minimal-effort press of the clutch pedal, by direct collocation of the leg's dynamics
+//! (myofmu-optimize), into OpenSim Storage files and a figure.
 use myofmu::model::{Model, PELVIS_DOF};
 use myofmu::muscle::TendonModel;
 use myofmu_opensim::storage::Storage;
 use myofmu_optimize::collocation::Trajectory;
 use myofmu_optimize::kick::{self, Kick, KickProblem, Target};
+use myofmu_optimize::press;
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
@@ -23,6 +25,41 @@ enum Problem {
     /// posture. Writes DIR/kick_states.sto, DIR/kick_controls.sto and DIR/kick.svg; prints
     /// `t_f = <seconds> s` with the final posture, the program's size, iterations and time.
     Kick(KickArgs),
+    /// The minimal-effort press of the clutch pedal: the foot on the pad moves the pedal
+    /// through its travel against its spring in a given time
+    ///
+    /// The seated driver of python/myofmu_tools/pedal/clutch_motion.py (pelvis on the seat,
+    /// the ball of the foot on the pedal, the foot rolling on the pad) presses the pedal from
+    /// held at rest to held at full travel in the given time with the least integral of the
+    /// squared excitations. Writes DIR/press_states.sto, DIR/press_controls.sto and
+    /// DIR/press.svg; prints `effort = <s>` with the final travel, the program's size,
+    /// iterations and time.
+    Press(PressArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct PressArgs {
+    /// Collocation nodes
+    #[arg(long, default_value_t = 20, value_name = "N")]
+    nodes: usize,
+    /// Time to press the pedal fully (s)
+    #[arg(long, default_value_t = 1.0, value_name = "T")]
+    duration: f64,
+    /// Pedal travel (m)
+    #[arg(long, default_value_t = 0.150, value_name = "M")]
+    travel: f64,
+    /// Spring stiffness (N/m)
+    #[arg(long, default_value_t = 600.0, value_name = "K")]
+    stiffness: f64,
+    /// Spring force with the pedal released (N)
+    #[arg(long, default_value_t = 30.0, value_name = "F")]
+    preload: f64,
+    /// IPOPT's iteration limit (per smoothing stage)
+    #[arg(long, default_value_t = 1000, value_name = "K")]
+    iterations: u32,
+    /// The output directory
+    #[arg(short = 'o', long = "output", value_name = "DIR")]
+    out: PathBuf,
 }
 
 #[derive(clap::Args, Debug)]
@@ -60,6 +97,7 @@ struct KickArgs {
 pub fn optimize(a: OptimizeArgs) -> Result<(), String> {
     match a.problem {
         Problem::Kick(k) => kick_command(k),
+        Problem::Press(p) => press_command(p),
     }
 }
 
@@ -113,16 +151,26 @@ fn kick_command(a: KickArgs) -> Result<(), String> {
     let leg = kick::kick_leg(&model, tendon).map_err(|e| e.0)?;
     write(
         &a.out.join("kick_states.sto"),
-        &states(&model, &leg, &k),
+        &states(
+            &model,
+            "kick_states",
+            &k.driven,
+            &[],
+            kick_rows(&model, &leg, &k),
+        ),
         "optimal kick: states",
     )?;
     write(
         &a.out.join("kick_controls.sto"),
-        &controls(&model, &k),
+        &controls(&model, "kick_controls", &k.driven, &k.trajectory),
         "optimal kick: excitations, linear between the rows",
     )?;
     let svg = a.out.join("kick.svg");
-    std::fs::write(&svg, figure(&model, &k)).map_err(|e| format!("{}: {e}", svg.display()))?;
+    std::fs::write(
+        &svg,
+        figure(&model, &k.driven, &k.trajectory, &kick_panel(&k)),
+    )
+    .map_err(|e| format!("{}: {e}", svg.display()))?;
     println!(
         "t_f = {:.4} s: hip flexion {:.2} deg, knee {:.2} deg, ankle +{:.4} m; {:?}; \
          {} variables, {} constraints, {} Jacobian nonzeros, {} iterations, {:.2} s",
@@ -151,6 +199,128 @@ fn kick_command(a: KickArgs) -> Result<(), String> {
     }
 }
 
+fn press_command(a: PressArgs) -> Result<(), String> {
+    if a.nodes < 3 {
+        return Err(format!("--nodes {}: at least 3", a.nodes));
+    }
+    for (name, v, positive) in [
+        ("--duration", a.duration, true),
+        ("--travel", a.travel, true),
+        ("--stiffness", a.stiffness, false),
+        ("--preload", a.preload, false),
+    ] {
+        if !v.is_finite() || v < 0.0 || (positive && v == 0.0) {
+            let what = if positive { "> 0" } else { ">= 0" };
+            return Err(format!("{name} {v}: {what}"));
+        }
+    }
+    let model = Model::from_json(myofmu::fmu::EMBEDDED_MODEL)?;
+    let setup = press::PressSetup {
+        duration: a.duration,
+        travel: a.travel,
+        stiffness: a.stiffness,
+        preload: a.preload,
+        ..press::PressSetup::default()
+    };
+    let p = press::PressProblem {
+        nodes: a.nodes,
+        setup: setup.clone(),
+        max_iterations: a.iterations,
+        ..press::PressProblem::default()
+    };
+    let r = press::optimize(&model, &p)?;
+    std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
+    let (mut leg, _, _) = press::press_leg(&model, &setup)?;
+    let rows = press_rows(&mut leg, &r.trajectory)?;
+    write(
+        &a.out.join("press_states.sto"),
+        &states(
+            &model,
+            "press_states",
+            &r.driven,
+            &["pedal.travel", "pedal.speed"],
+            rows,
+        ),
+        "minimal-effort press: states",
+    )?;
+    write(
+        &a.out.join("press_controls.sto"),
+        &controls(&model, "press_controls", &r.driven, &r.trajectory),
+        "minimal-effort press: excitations, linear between the rows",
+    )?;
+    let svg = a.out.join("press.svg");
+    std::fs::write(
+        &svg,
+        figure(&model, &r.driven, &r.trajectory, &press_panel(&r)),
+    )
+    .map_err(|e| format!("{}: {e}", svg.display()))?;
+    println!(
+        "effort = {:.6} s: travel {:.5} m at {:.3} s (speed {:.1e} m/s); {:?}; \
+         {} variables, {} constraints, {} Jacobian nonzeros, {} iterations, {:.2} s",
+        r.effort,
+        r.final_travel,
+        r.trajectory.final_time(),
+        r.final_speed,
+        r.status,
+        r.variables,
+        r.constraints,
+        r.jacobian_nonzeros,
+        r.iterations,
+        r.solve_time.as_secs_f64()
+    );
+    eprintln!(
+        "wrote {}/press_states.sto, press_controls.sto, press.svg",
+        a.out.display()
+    );
+    if r.status.is_acceptable() {
+        Ok(())
+    } else {
+        Err(format!(
+            "IPOPT ended with {:?}: the trajectory written is its last iterate",
+            r.status
+        ))
+    }
+}
+
+/// The press's rows: the leg posture from the foot-contact IK at each travel.
+fn press_rows(leg: &mut press::PressLeg, t: &Trajectory) -> Result<Vec<StateRow>, String> {
+    samples(t)
+        .into_iter()
+        .map(|(time, x)| {
+            let (q, qd) = leg
+                .leg_state(x[0], x[1])
+                .ok_or_else(|| format!("the pedal at {} m is out of reach", x[0]))?;
+            Ok(StateRow {
+                time,
+                q,
+                qd,
+                activation: x[2..].to_vec(),
+                extra: vec![x[0], x[1]],
+            })
+        })
+        .collect()
+}
+
+/// The press's panel: the pedal travel (mm).
+fn press_panel(r: &press::Press) -> Panel {
+    let line = samples(&r.trajectory)
+        .iter()
+        .map(|(time, x)| (*time, 1e3 * x[0]))
+        .collect();
+    Panel {
+        title: format!(
+            "pedal travel (mm); effort {:.5} s, {:.1} mm at {:.3} s",
+            r.effort,
+            1e3 * r.final_travel,
+            r.trajectory.final_time()
+        ),
+        lo: 0.0,
+        hi: (1e3 * r.final_travel * 1.1).max(1.0),
+        unit: " mm",
+        lines: vec![("#1f77b4", line)],
+    }
+}
+
 fn write(path: &Path, s: &Storage, description: &str) -> Result<(), String> {
     std::fs::write(path, s.to_text(description)).map_err(|e| format!("{}: {e}", path.display()))
 }
@@ -172,9 +342,25 @@ fn samples(t: &Trajectory) -> Vec<(f64, &[f64])> {
     v
 }
 
+/// One row of a states file: every leg coordinate's value and speed, the driven muscles'
+/// activations (in the order of `driven`), then the problem's own columns.
+struct StateRow {
+    time: f64,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    activation: Vec<f64>,
+    extra: Vec<f64>,
+}
+
 /// time; `q.<coord>`, `qd.<coord>` of every leg coordinate; `activation.<muscle>` of every
-/// muscle (those not driven at their minimum, as they start).
-fn states(model: &Model, leg: &myofmu_optimize::FreeLeg, k: &Kick) -> Storage {
+/// muscle (those not driven at their minimum, as they start); then `extra`'s columns.
+fn states(
+    model: &Model,
+    name: &str,
+    driven: &[usize],
+    extra: &[&str],
+    rows: Vec<StateRow>,
+) -> Storage {
     let legc = &model.coordinates[PELVIS_DOF..];
     let mut labels = vec!["time".to_string()];
     labels.extend(legc.iter().map(|c| format!("q.{}", c.name)));
@@ -185,40 +371,57 @@ fn states(model: &Model, leg: &myofmu_optimize::FreeLeg, k: &Kick) -> Storage {
             .iter()
             .map(|m| format!("activation.{}", m.name)),
     );
-    let nf = leg.n_free();
-    let a0 = leg.activation_start();
+    labels.extend(extra.iter().map(|e| e.to_string()));
     let thelen = model.thelen_models();
-    let rows = samples(&k.trajectory)
+    let rows = rows
         .into_iter()
-        .map(|(t, x)| {
-            let mut r = vec![t];
-            let mut q = vec![0.0; legc.len()];
-            let mut qd = vec![0.0; legc.len()];
-            for (j, &c) in leg.free().iter().enumerate() {
-                q[c] = x[j];
-                qd[c] = x[nf + j];
-            }
-            r.extend(q);
-            r.extend(qd);
+        .map(|row| {
+            let mut r = vec![row.time];
+            r.extend(row.q);
+            r.extend(row.qd);
             for (i, th) in thelen.iter().enumerate() {
-                r.push(match k.driven.iter().position(|&d| d == i) {
-                    Some(j) => x[a0 + j],
+                r.push(match driven.iter().position(|&d| d == i) {
+                    Some(j) => row.activation[j],
                     None => th.minimum_activation,
                 });
             }
+            r.extend(row.extra);
             r
         })
         .collect();
     Storage {
-        name: "kick_states".into(),
+        name: name.into(),
         labels,
         rows,
         ..Storage::default()
     }
 }
 
+/// The kick's rows: the free coordinates from the state, the others at 0.
+fn kick_rows(model: &Model, leg: &myofmu_optimize::FreeLeg, k: &Kick) -> Vec<StateRow> {
+    let nl = model.n_leg();
+    let (nf, a0, nm) = (leg.n_free(), leg.activation_start(), leg.n_muscles());
+    samples(&k.trajectory)
+        .into_iter()
+        .map(|(time, x)| {
+            let (mut q, mut qd) = (vec![0.0; nl], vec![0.0; nl]);
+            for (j, &c) in leg.free().iter().enumerate() {
+                q[c] = x[j];
+                qd[c] = x[nf + j];
+            }
+            StateRow {
+                time,
+                q,
+                qd,
+                activation: x[a0..a0 + nm].to_vec(),
+                extra: Vec::new(),
+            }
+        })
+        .collect()
+}
+
 /// time; `excitation.<muscle>` of every muscle at the nodes (those not driven at 0.01).
-fn controls(model: &Model, k: &Kick) -> Storage {
+fn controls(model: &Model, name: &str, driven: &[usize], t: &Trajectory) -> Storage {
     let mut labels = vec!["time".to_string()];
     labels.extend(
         model
@@ -226,13 +429,12 @@ fn controls(model: &Model, k: &Kick) -> Storage {
             .iter()
             .map(|m| format!("excitation.{}", m.name)),
     );
-    let t = &k.trajectory;
     let rows = (0..t.time.len())
         .map(|n| {
             let u = t.control_at(n);
             let mut r = vec![t.time[n]];
             for i in 0..model.muscles.len() {
-                r.push(match k.driven.iter().position(|&d| d == i) {
+                r.push(match driven.iter().position(|&d| d == i) {
                     Some(j) => u[j],
                     None => 0.01,
                 });
@@ -241,19 +443,28 @@ fn controls(model: &Model, k: &Kick) -> Storage {
         })
         .collect();
     Storage {
-        name: "kick_controls".into(),
+        name: name.into(),
         labels,
         rows,
         ..Storage::default()
     }
 }
 
-/// Paper 002's Figs. 10-11 as an SVG: hip flexion and knee angle over time above, the
-/// driven muscles' excitations below.
-fn figure(model: &Model, k: &Kick) -> String {
+/// The upper panel of a figure: its title, range and unit, and its lines `(colour,
+/// [(time, value)])`.
+struct Panel {
+    title: String,
+    lo: f64,
+    hi: f64,
+    unit: &'static str,
+    lines: Vec<(&'static str, Vec<(f64, f64)>)>,
+}
+
+/// Paper 002's Figs. 10-11 as an SVG: the problem's own panel above (the kick's hip flexion
+/// and knee angle), the driven muscles' excitations below.
+fn figure(model: &Model, driven: &[usize], t: &Trajectory, upper: &Panel) -> String {
     use std::fmt::Write;
     let (w, h, pad) = (720.0, 260.0, 50.0);
-    let t = &k.trajectory;
     let tf = t.final_time().max(1e-9);
     let mut s = String::new();
     let _ = writeln!(
@@ -276,26 +487,14 @@ fn figure(model: &Model, k: &Kick) -> String {
         );
     };
     let xs = |time: f64| pad + (w - 2.0 * pad) * time / tf;
-    // Angles (degrees).
-    let samples = samples(t);
-    let (lo, hi) = (-60.0, 120.0);
-    panel(
-        &mut s,
-        0.0,
-        &format!(
-            "hip flexion (blue), knee angle (red); t_f = {:.3} s",
-            k.final_time
-        ),
-        lo,
-        hi,
-        "°",
-    );
+    let (lo, hi) = (upper.lo, upper.hi);
+    panel(&mut s, 0.0, &upper.title, lo, hi, upper.unit);
     let ys =
         |v: f64, y0: f64, lo: f64, hi: f64| y0 + 20.0 + (h - 40.0) * (1.0 - (v - lo) / (hi - lo));
-    for (j, colour) in [(0, "#1f77b4"), (1, "#d62728")] {
-        let pts: Vec<String> = samples
+    for (colour, line) in &upper.lines {
+        let pts: Vec<String> = line
             .iter()
-            .map(|(time, x)| format!("{:.1},{:.1}", xs(*time), ys(x[j].to_degrees(), 0.0, lo, hi)))
+            .map(|(time, v)| format!("{:.1},{:.1}", xs(*time), ys(*v, 0.0, lo, hi)))
             .collect();
         let _ = writeln!(
             s,
@@ -305,8 +504,8 @@ fn figure(model: &Model, k: &Kick) -> String {
     }
     // Excitations.
     panel(&mut s, h, "excitations of the driven muscles", 0.0, 1.0, "");
-    for (j, &m) in k.driven.iter().enumerate() {
-        let hue = 360.0 * j as f64 / k.driven.len() as f64;
+    for (j, &m) in driven.iter().enumerate() {
+        let hue = 360.0 * j as f64 / driven.len() as f64;
         let pts: Vec<String> = (0..t.time.len())
             .map(|n| {
                 format!(
@@ -330,4 +529,25 @@ fn figure(model: &Model, k: &Kick) -> String {
         2.0 * h + 30.0
     );
     s
+}
+
+/// The kick's panel: hip flexion (blue) and knee angle (red), degrees.
+fn kick_panel(k: &Kick) -> Panel {
+    let samples = samples(&k.trajectory);
+    let line = |j: usize| {
+        samples
+            .iter()
+            .map(|(time, x)| (*time, x[j].to_degrees()))
+            .collect()
+    };
+    Panel {
+        title: format!(
+            "hip flexion (blue), knee angle (red); t_f = {:.3} s",
+            k.final_time
+        ),
+        lo: -60.0,
+        hi: 120.0,
+        unit: "°",
+        lines: vec![("#1f77b4", line(0)), ("#d62728", line(1))],
+    }
 }

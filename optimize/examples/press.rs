@@ -7,6 +7,9 @@
 //! size, iterations and time, the five largest peak muscle forces, and the optimal
 //! excitations re-simulated by the forward dynamics (Dormand–Prince 1e-10, Thelen's exact
 //! activation dynamics and the program's own blending): the travel and speed at the end.
+//!
+//! With `PRESS_DEBUG=1`, per node: the state, `s̈`, `∂s̈/∂s`, `∂s̈/∂ṡ`, and each interval re-simulated
+//! alone from its first node against its last (the grid's local defect).
 use myofmu::model::Model;
 use myofmu_optimize::collocation::resimulate;
 use myofmu_optimize::press::{self, PressProblem};

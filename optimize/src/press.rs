@@ -569,6 +569,8 @@ pub struct Press {
     /// The travel and its speed at the end (m, m/s).
     pub final_travel: f64,
     pub final_speed: f64,
+    /// The largest constraint violation (dynamics, end) of the solution.
+    pub max_violation: f64,
     pub variables: usize,
     pub constraints: usize,
     pub jacobian_nonzeros: usize,
@@ -686,6 +688,9 @@ fn optimize_stage(
         acceptable_tolerance: p.acceptable_tolerance,
         print_level: p.print_level,
         max_iterations: p.max_iterations,
+        // 30 steps of the quasi-Newton Hessian rather than 6: the optimal press on 8
+        // nodes ends (acceptably) in 440 iterations instead of not in 1000.
+        limited_memory_max_history: 30,
         extra: vec![
             (
                 "acceptable_constr_viol_tol".into(),
@@ -711,6 +716,7 @@ fn optimize_stage(
         effort: crate::collocation::effort(&trajectory),
         final_travel: last[0],
         final_speed: last[1],
+        max_violation: sol.constraints.iter().fold(0.0, |m, g| m.max(g.abs())),
         trajectory,
         variables: n_var,
         constraints: n_con,

@@ -7,9 +7,11 @@
 //! - [`collocation`]: Hermite–Simpson direct collocation of any such ODE as a sparse NLP.
 //! - [`kick`]: the time-optimal kick (paper 002's experiment on paper 000's start).
 //! - [`repeat`]: optimal kicks again and again, the fatigue carried from kick to kick.
+//! - [`press`]: the minimal-effort press of the clutch pedal (issue 33, point 6).
 pub mod collocation;
 pub mod dynamics;
 pub mod kick;
+pub mod press;
 pub mod repeat;
 
 pub use dynamics::{FreeLeg, LegError};

@@ -60,6 +60,10 @@ struct PressArgs {
     /// IPOPT's iteration limit (per smoothing stage)
     #[arg(long, default_value_t = 1000, value_name = "K")]
     iterations: u32,
+    /// The pedal only moves forward (by default the least-effort press may ride the leg and
+    /// spring's oscillation, out and back)
+    #[arg(long)]
+    forward_only: bool,
     /// The output directory
     #[arg(short = 'o', long = "output", value_name = "DIR")]
     out: PathBuf,
@@ -397,6 +401,7 @@ fn press_command(a: PressArgs) -> Result<(), String> {
         nodes: a.nodes,
         setup: setup.clone(),
         max_iterations: a.iterations,
+        forward_only: a.forward_only,
         ..press::PressProblem::default()
     };
     let r = press::optimize(&model, &p)?;

@@ -1,7 +1,8 @@
 //! The minimal-effort press of the clutch pedal against the prescribed minimum-jerk one:
 //!
 //!     cargo run --release -p myofmu-optimize --example press -- [NODES...] [--print L]
-//!         [--only optimal|prescribed] [--smoothing B,...] [--option NAME=VALUE]...
+//!         [--only optimal|prescribed] [--forward-only] [--smoothing B,...]
+//!         [--option NAME=VALUE]...
 //!
 //! For each grid, both problems: IPOPT's status, the effort, the final travel, the program's
 //! size, iterations and time, the five largest peak muscle forces, and the optimal
@@ -22,6 +23,7 @@ fn main() {
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
+            "--forward-only" => p.forward_only = true,
             "--print" => p.print_level = args.next().unwrap().parse().expect("a level"),
             "--only" => only = Some(args.next().unwrap() == "prescribed"),
             "--smoothing" => {

@@ -532,6 +532,12 @@ pub struct PressProblem {
     /// The travel prescribed at the nodes: clutch_motion's minimum-jerk press (the muscles
     /// still chosen with the least effort), the comparison for the free optimum.
     pub prescribed: bool,
+    /// The pedal never moves back (its speed ≥ 0 at the nodes and midpoints). Without it
+    /// the least-effort press rides the leg-and-spring's 3 Hz oscillation, out and back
+    /// (0, 86, 50, 96, 40, 150 mm at its turning points on 20 nodes), for 19 % less effort
+    /// than the forward-only one. Not the default: on 8 nodes it does not converge in 1000
+    /// iterations (on 20 in 279).
+    pub forward_only: bool,
     /// IPOPT's `tol` and `acceptable_tol` (as [`crate::kick::KickProblem`]).
     pub tolerance: f64,
     pub acceptable_tolerance: f64,
@@ -549,6 +555,7 @@ impl Default for PressProblem {
             nodes: 20,
             setup: PressSetup::default(),
             prescribed: false,
+            forward_only: false,
             tolerance: 1e-6,
             acceptable_tolerance: 1e-2,
             smoothing: vec![Some(50.0), Some(500.0)],
@@ -660,7 +667,10 @@ fn optimize_stage(
     warm: Option<Trajectory>,
 ) -> Result<Press, String> {
     let setup = &p.setup;
-    let (mut leg, x0, bounds) = press_leg(model, setup)?;
+    let (mut leg, x0, mut bounds) = press_leg(model, setup)?;
+    if p.forward_only {
+        bounds.state.0[1] = 0.0;
+    }
     leg.set_activation_smoothing(smoothing);
     let driven = leg.driven().to_vec();
     let first = warm.unwrap_or_else(|| guess(&x0, setup, p.nodes));

@@ -172,3 +172,27 @@ fn press_refuses_bad_arguments() {
         assert!(err.contains(says), "{args:?}: {err}");
     }
 }
+
+/// `--forward-only`: even a few iterations (interior points, inside the bounds) keep the
+/// pedal's speed at or above 0 at every node and midpoint.
+#[test]
+fn press_forward_only_never_moves_the_pedal_back() {
+    let dir = std::env::temp_dir().join(format!("myofmu-press-fwd-{}", std::process::id()));
+    let d = dir.to_str().unwrap();
+    let (code, out, err) = myofmu(&[
+        "optimize",
+        "press",
+        "--nodes",
+        "5",
+        "--iterations",
+        "20",
+        "--forward-only",
+        "-o",
+        d,
+    ]);
+    assert!(code == 0 || code == 2, "{out} {err}");
+    let states = Storage::read(&dir.join("press_states.sto")).unwrap();
+    let sd = states.column("pedal.speed").unwrap();
+    assert!(sd.iter().all(|v| *v >= -1e-6), "{sd:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

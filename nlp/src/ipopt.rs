@@ -134,6 +134,21 @@ pub enum OptionValue {
     Int(i32),
 }
 
+/// As a command line gives it: an integer, else a number, else a string (IPOPT tells an
+/// integer option from a numeric one, so `3` is `Int` and `3.0` or `1e-3` are `Num`).
+impl std::str::FromStr for OptionValue {
+    type Err = std::convert::Infallible;
+    fn from_str(v: &str) -> Result<Self, Self::Err> {
+        Ok(if let Ok(i) = v.parse::<i32>() {
+            OptionValue::Int(i)
+        } else if let Ok(x) = v.parse::<f64>() {
+            OptionValue::Num(x)
+        } else {
+            OptionValue::Str(v.into())
+        })
+    }
+}
+
 /// The solver's settings; each field is the IPOPT option named in its doc.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {

@@ -41,13 +41,7 @@ fn main() {
             "--option" => {
                 let kv = value();
                 let (k, v) = kv.split_once('=').expect("--option NAME=VALUE");
-                let v = if let Ok(i) = v.parse::<i32>() {
-                    myofmu_nlp::OptionValue::Int(i)
-                } else if let Ok(x) = v.parse::<f64>() {
-                    myofmu_nlp::OptionValue::Num(x)
-                } else {
-                    myofmu_nlp::OptionValue::Str(v.into())
-                };
+                let v: myofmu_optimize::OptionValue = v.parse().expect("infallible");
                 p.ipopt_options.push((k.into(), v));
             }
             n => grids.push(n.parse::<usize>().expect("a node count")),

@@ -27,13 +27,7 @@ fn main() {
             "--option" => {
                 let kv = value();
                 let (k, v) = kv.split_once('=').expect("--option NAME=VALUE");
-                let v = if let Ok(i) = v.parse::<i32>() {
-                    OptionValue::Int(i)
-                } else if let Ok(x) = v.parse::<f64>() {
-                    OptionValue::Num(x)
-                } else {
-                    OptionValue::Str(v.into())
-                };
+                let v: OptionValue = v.parse().expect("infallible");
                 p.ipopt_options.push((k.into(), v));
             }
             f => panic!("unknown flag {f}"),

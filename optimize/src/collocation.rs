@@ -580,3 +580,35 @@ pub fn effort(t: &Trajectory) -> f64 {
     }
     s
 }
+
+/// IPOPT's settings for a transcription: `tol`, `acceptable_tol`, the iteration limit and
+/// the output level; "acceptable" only with the dynamics met as tightly as the solution
+/// itself (the constraints within a tenth of `tol`, ten iterations in a row); then `extra`.
+pub fn solver_settings(
+    tolerance: f64,
+    acceptable_tolerance: f64,
+    max_iterations: u32,
+    print_level: i32,
+    extra: &[(String, myofmu_nlp::OptionValue)],
+) -> myofmu_nlp::Settings {
+    myofmu_nlp::Settings {
+        tolerance,
+        acceptable_tolerance,
+        print_level,
+        max_iterations,
+        extra: [
+            (
+                "acceptable_constr_viol_tol".to_string(),
+                myofmu_nlp::OptionValue::Num(0.1 * tolerance.max(1e-9)),
+            ),
+            (
+                "acceptable_iter".to_string(),
+                myofmu_nlp::OptionValue::Int(10),
+            ),
+        ]
+        .into_iter()
+        .chain(extra.iter().cloned())
+        .collect(),
+        ..myofmu_nlp::Settings::default()
+    }
+}

@@ -387,24 +387,13 @@ fn optimize_stage(model: &Model, p: &KickProblem, smoothing: Option<f64>) -> Res
         bounds,
         &first,
     );
-    let settings = myofmu_nlp::Settings {
-        tolerance: p.tolerance,
-        acceptable_tolerance: p.acceptable_tolerance,
-        print_level: p.print_level,
-        max_iterations: p.max_iterations,
-        extra: vec![
-            // "Acceptable" only with the dynamics met as tightly as the solution itself.
-            (
-                "acceptable_constr_viol_tol".into(),
-                myofmu_nlp::OptionValue::Num(0.1 * p.tolerance.max(1e-9)),
-            ),
-            ("acceptable_iter".into(), myofmu_nlp::OptionValue::Int(10)),
-        ]
-        .into_iter()
-        .chain(p.ipopt_options.iter().cloned())
-        .collect(),
-        ..myofmu_nlp::Settings::default()
-    };
+    let settings = crate::collocation::solver_settings(
+        p.tolerance,
+        p.acceptable_tolerance,
+        p.max_iterations,
+        p.print_level,
+        &p.ipopt_options,
+    );
     let (n_var, n_con) = (
         myofmu_nlp::Problem::n_variables(&col),
         myofmu_nlp::Problem::n_constraints(&col),

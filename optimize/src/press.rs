@@ -694,24 +694,16 @@ fn optimize_stage(
         }
     }
     let settings = myofmu_nlp::Settings {
-        tolerance: p.tolerance,
-        acceptable_tolerance: p.acceptable_tolerance,
-        print_level: p.print_level,
-        max_iterations: p.max_iterations,
         // 30 steps of the quasi-Newton Hessian rather than 6: the optimal press on 8
         // nodes ends (acceptably) in 440 iterations instead of not in 1000.
         limited_memory_max_history: 30,
-        extra: vec![
-            (
-                "acceptable_constr_viol_tol".into(),
-                myofmu_nlp::OptionValue::Num(0.1 * p.tolerance.max(1e-9)),
-            ),
-            ("acceptable_iter".into(), myofmu_nlp::OptionValue::Int(10)),
-        ]
-        .into_iter()
-        .chain(p.ipopt_options.iter().cloned())
-        .collect(),
-        ..myofmu_nlp::Settings::default()
+        ..crate::collocation::solver_settings(
+            p.tolerance,
+            p.acceptable_tolerance,
+            p.max_iterations,
+            p.print_level,
+            &p.ipopt_options,
+        )
     };
     let (n_var, n_con) = (
         myofmu_nlp::Problem::n_variables(&col),

@@ -246,6 +246,23 @@ impl<D: Dynamics, T: Terminal<D>> Collocation<D, T> {
         z
     }
 
+    /// The program's size: variables, constraints, Jacobian nonzeros.
+    pub fn size(&self) -> (usize, usize, usize) {
+        use myofmu_nlp::Problem;
+        (
+            self.n_variables(),
+            self.n_constraints(),
+            self.jacobian_structure().len(),
+        )
+    }
+
+    /// Solves the program with IPOPT: its solution and the solution's trajectory.
+    pub fn solve(&mut self, settings: &myofmu_nlp::Settings) -> (myofmu_nlp::Solution, Trajectory) {
+        let sol = myofmu_nlp::solve(self, settings);
+        let t = self.unpack(&sol.x);
+        (sol, t)
+    }
+
     /// The program's variables as a trajectory.
     pub fn unpack(&self, z: &[f64]) -> Trajectory {
         let (nx, nu, n) = (self.nx(), self.nu(), self.nodes);

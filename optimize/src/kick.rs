@@ -394,13 +394,8 @@ fn optimize_stage(model: &Model, p: &KickProblem, smoothing: Option<f64>) -> Res
         p.print_level,
         &p.ipopt_options,
     );
-    let (n_var, n_con) = (
-        myofmu_nlp::Problem::n_variables(&col),
-        myofmu_nlp::Problem::n_constraints(&col),
-    );
-    let nnz = myofmu_nlp::Problem::jacobian_structure(&col).len();
-    let sol = myofmu_nlp::solve(&mut col, &settings);
-    let trajectory = col.unpack(&sol.x);
+    let (n_var, n_con, nnz) = col.size();
+    let (sol, trajectory) = col.solve(&settings);
     let k = trajectory.time.len() - 1;
     let q = [trajectory.state_at(k)[0], trajectory.state_at(k)[1]];
     let ankle_height = col.dynamics.point(&q, ankle, &[0.0; 3])[1] - zero;

@@ -705,13 +705,8 @@ fn optimize_stage(
             &p.ipopt_options,
         )
     };
-    let (n_var, n_con) = (
-        myofmu_nlp::Problem::n_variables(&col),
-        myofmu_nlp::Problem::n_constraints(&col),
-    );
-    let nnz = myofmu_nlp::Problem::jacobian_structure(&col).len();
-    let sol = myofmu_nlp::solve(&mut col, &settings);
-    let trajectory = col.unpack(&sol.x);
+    let (n_var, n_con, nnz) = col.size();
+    let (sol, trajectory) = col.solve(&settings);
     let last = trajectory.state_at(p.nodes - 1);
     Ok(Press {
         status: sol.status,

@@ -12,12 +12,15 @@
 //!
 //! OpenSim's `Millard2012EquilibriumMuscle` (Rajagopal et al. 2016's muscles, issue 34): its
 //! curves, [`MillardCurves`] from [`MillardParams`] ([`millard`], built by [`millard_curves`]
-//! of [`bezier`] segments), and its rigid-tendon force and bounds ([`Millard`]); the compliant
-//! tendon's equilibrium is not implemented yet.
+//! of [`bezier`] segments), its rigid-tendon force and bounds ([`Millard`]) and its compliant
+//! tendon's fiber-tendon equilibrium and bounds ([`millard_compliant`]:
+//! `Millard::compliant_equilibrium`, `Millard::compliant_bounds`, as OpenSim's
+//! `computeFiberEquilibrium`).
 pub mod bezier;
 pub mod curves;
 pub mod derivatives;
 pub mod millard;
+pub mod millard_compliant;
 pub mod millard_curves;
 pub mod millard_rigid;
 pub mod params;
@@ -26,6 +29,7 @@ pub mod thelen;
 
 pub use derivatives::FiberRate;
 pub use millard::{MillardCurves, MillardParams};
+pub use millard_compliant::MillardEquilibrium;
 pub use millard_rigid::Millard;
 pub use params::ThelenParams;
 pub use thelen::{

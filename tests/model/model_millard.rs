@@ -219,9 +219,127 @@ fn millard_rigid_tendon_forces_match_opensim_at_random_postures() {
     }
 }
 
-/// Building the curves allocates nothing, nor does evaluating them or the rigid tendon force.
+/// Every compliant-tendon muscle of both files (all of the 2023 revision's, those of the 2016
+/// file not made rigid there): the equilibrium tendon force, fiber length and fiber velocity
+/// at activation 0 (clamped to `minimum_activation`), 0.5 and 1 at OpenSim's path lengths of
+/// random postures and speeds, against OpenSim 4.6's `getTendonForce`, `getFiberLength` and
+/// `getFiberVelocity` after `computeInitialFiberEquilibrium` (what `equilibrateMuscles` does).
+/// OpenSim's `computeFiberEquilibrium(s, true)`, meant to share the path's speed between fiber
+/// and tendon, gives the same fiber length (the flag reaches `estimateMuscleFiberState` as
+/// `staticSolution`): the equilibrium, and so the bounds (`compliant_bounds`, the forces at the
+/// two ends), do not depend on the speed.
 #[test]
-fn millard_curves_and_rigid_force_allocate_nothing() {
+fn millard_compliant_equilibria_match_opensim_at_random_postures() {
+    use myofmu::muscle::EquilibriumStatus;
+    for file in MODELS {
+        let Some(path) = common::reference(&format!("models/{file}")) else {
+            return;
+        };
+        let xml = std::fs::read_to_string(path).unwrap();
+        let muscles: BTreeMap<String, myofmu::muscle::Millard> = osim::import_millard_str(&xml)
+            .unwrap()
+            .into_iter()
+            .filter(|(_, p)| !p.ignore_tendon_compliance)
+            .map(|(n, p)| {
+                let m = myofmu::muscle::Millard::new(&n, &p).unwrap();
+                (n, m)
+            })
+            .collect();
+        let Some(t) = common::opensim_csv("opensim.millard_compliant", file, &["20", "34", "4"])
+        else {
+            return;
+        };
+        // Worst relative errors: force (of max(F, 1 N)), fiber length, fiber velocity (of
+        // max(|v|, 1e-3 m/s)).
+        let (mut worst, mut at) = ([0.0f64; 3], [String::new(), String::new(), String::new()]);
+        let (mut failed, mut at_bound) = (0, 0);
+        let mut seen = std::collections::BTreeSet::new();
+        for row in 0..t.rows.len() {
+            let name = t.s(row, "muscle");
+            let m = muscles
+                .get(name)
+                .unwrap_or_else(|| panic!("{file}: {name} is compliant in OpenSim, not here"));
+            seen.insert(name);
+            let (a, lmt) = (t.f(row, "activation"), t.f(row, "length"));
+            let e = m.compliant_equilibrium(a, lmt);
+            if t.f(row, "failed") == 1.0 {
+                failed += 1;
+                assert_eq!(e.status, EquilibriumStatus::MaxIterations, "{file} {name}");
+                continue;
+            }
+            assert_ne!(
+                e.status,
+                EquilibriumStatus::MaxIterations,
+                "{file} {name} {e:?}"
+            );
+            at_bound += usize::from(e.status == EquilibriumStatus::FiberAtLowerBound);
+            let (f, lce, v) = (
+                t.f(row, "force"),
+                t.f(row, "fiber_length"),
+                t.f(row, "fiber_velocity"),
+            );
+            assert_eq!(
+                t.f(row, "fiber_length_solve_for_velocity"),
+                lce,
+                "{file} {name}: OpenSim's solveForVelocity changes nothing"
+            );
+            let errs = [
+                (e.tendon_force - f).abs() / f.abs().max(1.0),
+                (e.fiber_length - lce).abs() / lce,
+                (e.fiber_velocity - v).abs() / v.abs().max(1e-3),
+            ];
+            for k in 0..3 {
+                if errs[k] > worst[k] {
+                    worst[k] = errs[k];
+                    at[k] = format!("{name} a {a} at {lmt} m: {e:?} vs {f} N, {lce} m, {v} m/s");
+                }
+            }
+            let b = m.compliant_bounds(lmt);
+            if a == 0.0 {
+                assert_eq!(b.f_min, e.tendon_force, "{file} {name}");
+            }
+            if a == 1.0 {
+                assert_eq!(b.f_max, e.tendon_force, "{file} {name}");
+            }
+        }
+        assert_eq!(
+            seen.len(),
+            muscles.len(),
+            "{file}: every compliant muscle compared"
+        );
+        eprintln!(
+            "{file}: compliant tendon, {} equilibria of {} muscles ({failed} OpenSim failed, \
+             {at_bound} at the lower bound), worst error force {:.1e} of max(F, 1 N) ({}), \
+             fiber length {:.1e} ({}), fiber velocity {:.1e} of max(|v|, 1 mm/s) ({})",
+            t.rows.len(),
+            muscles.len(),
+            worst[0],
+            at[0],
+            worst[1],
+            at[1],
+            worst[2],
+            at[2]
+        );
+        assert!(worst[0] < 1e-9, "{file}: force {:e} at {}", worst[0], at[0]);
+        assert!(
+            worst[1] < 1e-11,
+            "{file}: fiber length {:e} at {}",
+            worst[1],
+            at[1]
+        );
+        assert!(
+            worst[2] < 1e-7,
+            "{file}: fiber velocity {:e} at {}",
+            worst[2],
+            at[2]
+        );
+    }
+}
+
+/// Building the curves allocates nothing, nor does evaluating them, the rigid tendon force or
+/// the compliant equilibria.
+#[test]
+fn millard_curves_and_forces_allocate_nothing() {
     use crate::support::alloc_counter::allocations;
     let mut p = MillardParams::with_defaults(1000.0, 0.1, 0.2);
     p.pennation_angle_at_optimal = 0.2;
@@ -240,6 +358,11 @@ fn millard_curves_and_rigid_force_allocate_nothing() {
             sum += y + dy;
         }
         sum += m.rigid_tendon_force(0.5, 0.2 + 0.1 * x, x - 1.0);
+        sum += m.compliant_equilibrium(0.5, 0.2 + 0.1 * x).tendon_force;
+        sum += m
+            .shared_speed_equilibrium(0.5, 0.2 + 0.1 * x, x - 1.0)
+            .tendon_force;
+        sum += m.compliant_bounds(0.2 + 0.1 * x).f_max;
     }
     let n = allocations() - before;
     assert!(sum.is_finite());

@@ -230,8 +230,23 @@ fn millard_rigid_tendon_forces_match_opensim_at_random_postures() {
 /// two ends), do not depend on the speed.
 #[test]
 fn millard_compliant_equilibria_match_opensim_at_random_postures() {
-    use myofmu::muscle::EquilibriumStatus;
     for file in MODELS {
+        compare_compliant(file, None);
+    }
+}
+
+/// The same with every compliant muscle's tendon slack length made 1.3 times longer (in both):
+/// many tendons slack and fibers at their shortest, the equilibrium's edge cases.
+#[test]
+fn millard_compliant_equilibria_match_opensim_with_slack_tendons() {
+    for file in MODELS {
+        compare_compliant(file, Some(1.3));
+    }
+}
+
+fn compare_compliant(file: &str, slack_scale: Option<f64>) {
+    use myofmu::muscle::EquilibriumStatus;
+    {
         let Some(path) = common::reference(&format!("models/{file}")) else {
             return;
         };
@@ -240,19 +255,26 @@ fn millard_compliant_equilibria_match_opensim_at_random_postures() {
             .unwrap()
             .into_iter()
             .filter(|(_, p)| !p.ignore_tendon_compliance)
-            .map(|(n, p)| {
+            .map(|(n, mut p)| {
+                if let Some(k) = slack_scale {
+                    p.tendon_slack_length *= k;
+                }
                 let m = myofmu::muscle::Millard::new(&n, &p).unwrap();
                 (n, m)
             })
             .collect();
-        let Some(t) = common::opensim_csv("opensim.millard_compliant", file, &["20", "34", "4"])
-        else {
+        let scale = slack_scale.map(|k| k.to_string());
+        let args: Vec<&str> = ["20", "34", "4"]
+            .into_iter()
+            .chain(scale.as_deref())
+            .collect();
+        let Some(t) = common::opensim_csv("opensim.millard_compliant", file, &args) else {
             return;
         };
         // Worst relative errors: force (of max(F, 1 N)), fiber length, fiber velocity (of
         // max(|v|, 1e-3 m/s)).
         let (mut worst, mut at) = ([0.0f64; 3], [String::new(), String::new(), String::new()]);
-        let (mut failed, mut at_bound) = (0, 0);
+        let (mut failed, mut at_bound, mut slack) = (0, 0, 0);
         let mut seen = std::collections::BTreeSet::new();
         for row in 0..t.rows.len() {
             let name = t.s(row, "muscle");
@@ -278,6 +300,7 @@ fn millard_compliant_equilibria_match_opensim_at_random_postures() {
                 t.f(row, "fiber_length"),
                 t.f(row, "fiber_velocity"),
             );
+            slack += usize::from(f == 0.0);
             assert_eq!(
                 t.f(row, "fiber_length_solve_for_velocity"),
                 lce,
@@ -307,9 +330,10 @@ fn millard_compliant_equilibria_match_opensim_at_random_postures() {
             muscles.len(),
             "{file}: every compliant muscle compared"
         );
+        let mode = slack_scale.map_or(String::new(), |k| format!(" (slack lengths x{k})"));
         eprintln!(
-            "{file}: compliant tendon, {} equilibria of {} muscles ({failed} OpenSim failed, \
-             {at_bound} at the lower bound), worst error force {:.1e} of max(F, 1 N) ({}), \
+            "{file}{mode}: compliant tendon, {} equilibria of {} muscles ({failed} OpenSim \
+             failed, {at_bound} at the lower bound, {slack} slack), worst error force {:.1e} of max(F, 1 N) ({}), \
              fiber length {:.1e} ({}), fiber velocity {:.1e} of max(|v|, 1 mm/s) ({})",
             t.rows.len(),
             muscles.len(),

@@ -14,7 +14,10 @@ tendon) and its fiber length, ``fiber_length_solve_for_velocity``: in OpenSim 4.
 flag reaching ``estimateMuscleFiberState`` as ``staticSolution``. A muscle OpenSim cannot
 equilibrate (``MuscleCannotEquilibrate``) is written with ``failed`` 1 and NaN results.
 
-    PYTHONPATH=python python -m myofmu_tools.opensim.millard_compliant MODEL.osim N SEED MAX_SPEED OUT.csv
+    PYTHONPATH=python python -m myofmu_tools.opensim.millard_compliant MODEL.osim N SEED MAX_SPEED [SLACK_SCALE] OUT.csv
+
+With SLACK_SCALE, every sampled muscle's ``tendon_slack_length`` is first multiplied by it
+(above 1: slack tendons and fibers at their minimum length, the equilibrium's edge cases).
 
 Columns: sample, muscle, activation, length (m), speed (m/s), fiber_length (m), force (N),
 fiber_velocity (m/s), fiber_length_solve_for_velocity (m), failed (0 or 1).
@@ -31,10 +34,11 @@ from myofmu_tools.tables import write_csv
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    if len(argv) != 5:
+    if len(argv) not in (5, 6):
         print(__doc__, file=sys.stderr)
         return 2
-    model_file, n, seed, max_speed, out = argv[0], int(argv[1]), int(argv[2]), float(argv[3]), argv[4]
+    model_file, n, seed, max_speed, out = argv[0], int(argv[1]), int(argv[2]), float(argv[3]), argv[-1]
+    slack_scale = float(argv[4]) if len(argv) == 6 else 1.0
     import opensim as osim
 
     osim.Logger.setLevelString("off")
@@ -43,6 +47,7 @@ def main(argv: list[str] | None = None) -> int:
     for k in range(model.getMuscles().getSize()):
         m = osim.Millard2012EquilibriumMuscle.safeDownCast(model.getMuscles().get(k))
         if m is not None and not m.get_ignore_tendon_compliance():
+            m.setTendonSlackLength(slack_scale * m.getTendonSlackLength())
             muscles.append(m)
     state = model.initSystem()
     dependent = set()

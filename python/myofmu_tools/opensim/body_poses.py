@@ -58,6 +58,27 @@ def couplers(osim, model) -> list:
     return out
 
 
+def free_coordinates(osim, model) -> list:
+    """Every coordinate of ``model`` that is neither locked by default nor made dependent by a
+    CoordinateCouplerConstraint: those a sample sets."""
+    dependent = {d for d, _, _, _ in couplers(osim, model)}
+    coords = model.getCoordinateSet()
+    return [coords.get(i) for i in range(coords.getSize())
+            if not coords.get(i).getDefaultLocked() and coords.get(i).getName() not in dependent]
+
+
+def random_state(model, state, free: list, rng, max_speed: float) -> None:
+    """Each free coordinate uniform inside its range less a tenth at each end, its speed
+    uniform in +-``max_speed``; the constraints assembled, realized to velocity."""
+    for c in free:
+        lo, hi = c.getRangeMin(), c.getRangeMax()
+        mg = 0.1 * (hi - lo)
+        c.setValue(state, float(rng.uniform(lo + mg, hi - mg)), False)
+        c.setSpeedValue(state, float(rng.uniform(-max_speed, max_speed)))
+    model.assemble(state)
+    model.realizeVelocity(state)
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 5:

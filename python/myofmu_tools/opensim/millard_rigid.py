@@ -19,6 +19,7 @@ import sys
 
 import numpy as np
 
+from myofmu_tools.opensim.body_poses import free_coordinates, random_state
 from myofmu_tools.tables import write_csv
 
 
@@ -39,24 +40,11 @@ def main(argv: list[str] | None = None) -> int:
             m.set_ignore_tendon_compliance(True)
             muscles.append(m)
     state = model.initSystem()
-    dependent = set()
-    for k in range(model.getConstraintSet().getSize()):
-        c = osim.CoordinateCouplerConstraint.safeDownCast(model.getConstraintSet().get(k))
-        if c is not None:
-            dependent.add(c.getDependentCoordinateName())
-    coords = model.getCoordinateSet()
-    free = [coords.get(i) for i in range(coords.getSize())
-            if not coords.get(i).getDefaultLocked() and coords.get(i).getName() not in dependent]
+    free = free_coordinates(osim, model)
     rng = np.random.default_rng(seed)
     rows = []
     for s in range(n):
-        for c in free:
-            lo, hi = c.getRangeMin(), c.getRangeMax()
-            mg = 0.1 * (hi - lo)
-            c.setValue(state, float(rng.uniform(lo + mg, hi - mg)), False)
-            c.setSpeedValue(state, float(rng.uniform(-max_speed, max_speed)))
-        model.assemble(state)
-        model.realizeVelocity(state)
+        random_state(model, state, free, rng, max_speed)
         for a in (0.0, 0.5, 1.0):
             for m in muscles:
                 m.setActivation(state, a)

@@ -107,7 +107,12 @@ struct KickArgs {
     #[arg(long, default_value_t = 1.0, value_name = "C")]
     fatigue_clock: f64,
     /// Rest between the repeated kicks (s)
-    #[arg(long, default_value_t = 0.0, value_name = "S")]
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "S",
+        allow_hyphen_values = true
+    )]
     rest: f64,
     /// The output directory
     #[arg(short = 'o', long = "output", value_name = "DIR")]
@@ -124,6 +129,9 @@ pub fn optimize(a: OptimizeArgs) -> Result<(), String> {
 fn kick_command(a: KickArgs) -> Result<(), String> {
     if a.nodes < 3 {
         return Err(format!("--nodes {}: at least 3", a.nodes));
+    }
+    if a.repeat == 0 {
+        return Err("--repeat 0: at least 1 kick".into());
     }
     let target = match (&a.height, &a.posture) {
         (Some(h), _) => Target::AnkleHeight(*h),
@@ -460,7 +468,7 @@ fn press_command(a: PressArgs) -> Result<(), String> {
 
 /// The press's rows: the leg posture from the foot-contact IK at each travel.
 fn press_rows(leg: &mut press::PressLeg, t: &Trajectory) -> Result<Vec<StateRow>, String> {
-    samples(t)
+    t.samples()
         .into_iter()
         .map(|(time, x)| {
             let (q, qd) = leg
@@ -479,7 +487,9 @@ fn press_rows(leg: &mut press::PressLeg, t: &Trajectory) -> Result<Vec<StateRow>
 
 /// The press's panel: the pedal travel (mm).
 fn press_panel(r: &press::Press) -> Panel {
-    let line = samples(&r.trajectory)
+    let line = r
+        .trajectory
+        .samples()
         .iter()
         .map(|(time, x)| (*time, 1e3 * x[0]))
         .collect();
@@ -499,23 +509,6 @@ fn press_panel(r: &press::Press) -> Panel {
 
 fn write(path: &Path, s: &Storage, description: &str) -> Result<(), String> {
     std::fs::write(path, s.to_text(description)).map_err(|e| format!("{}: {e}", path.display()))
-}
-
-/// Nodes and midpoints in time order: `(time, state)`.
-fn samples(t: &Trajectory) -> Vec<(f64, &[f64])> {
-    let n = t.time.len();
-    let h = t.final_time() / (n - 1) as f64;
-    let mut v = Vec::with_capacity(2 * n - 1);
-    for k in 0..n {
-        v.push((t.time[k], t.state_at(k)));
-        if k + 1 < n {
-            v.push((
-                t.time[k] + 0.5 * h,
-                &t.mid_state[k * t.n_state..(k + 1) * t.n_state],
-            ));
-        }
-    }
-    v
 }
 
 /// One row of a states file: every leg coordinate's value and speed, the driven muscles'
@@ -577,7 +570,8 @@ fn states(
 fn kick_rows(model: &Model, leg: &myofmu_optimize::FreeLeg, k: &Kick) -> Vec<StateRow> {
     let nl = model.n_leg();
     let (nf, a0, nm) = (leg.n_free(), leg.activation_start(), leg.n_muscles());
-    samples(&k.trajectory)
+    k.trajectory
+        .samples()
         .into_iter()
         .map(|(time, x)| {
             let (mut q, mut qd) = (vec![0.0; nl], vec![0.0; nl]);
@@ -709,7 +703,7 @@ fn figure(model: &Model, driven: &[usize], t: &Trajectory, upper: &Panel) -> Str
 
 /// The kick's panel: hip flexion (blue) and knee angle (red), degrees.
 fn kick_panel(k: &Kick) -> Panel {
-    let samples = samples(&k.trajectory);
+    let samples = k.trajectory.samples();
     let line = |j: usize| {
         samples
             .iter()

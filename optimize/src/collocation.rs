@@ -110,6 +110,39 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
+    /// An empty trajectory on `nodes` equally spaced nodes from 0 to `tf`, its states and
+    /// controls to be pushed node by node.
+    pub fn uniform(tf: f64, nodes: usize, n_state: usize, n_control: usize) -> Trajectory {
+        Trajectory {
+            time: (0..nodes)
+                .map(|k| tf * k as f64 / (nodes - 1) as f64)
+                .collect(),
+            state: Vec::with_capacity(nodes * n_state),
+            control: Vec::with_capacity(nodes * n_control),
+            mid_state: Vec::new(),
+            n_state,
+            n_control,
+        }
+    }
+
+    /// The nodes and midpoints in time order, `(time, state)` (the nodes alone where the
+    /// midpoints are empty, as in a guess).
+    pub fn samples(&self) -> Vec<(f64, &[f64])> {
+        let n = self.time.len();
+        let h = self.final_time() / (n - 1) as f64;
+        let mut v = Vec::with_capacity(2 * n - 1);
+        for k in 0..n {
+            v.push((self.time[k], self.state_at(k)));
+            if k + 1 < n && !self.mid_state.is_empty() {
+                v.push((
+                    self.time[k] + 0.5 * h,
+                    &self.mid_state[k * self.n_state..(k + 1) * self.n_state],
+                ));
+            }
+        }
+        v
+    }
+
     pub fn final_time(&self) -> f64 {
         *self.time.last().unwrap()
     }

@@ -242,14 +242,8 @@ fn guess(leg: &FreeLeg, x0: &[f64], target: Target, nodes: usize) -> Trajectory 
     let tf = 0.35;
     let (nx, nu) = (leg.n_state(), leg.n_control());
     let mut t = Trajectory {
-        time: (0..nodes)
-            .map(|k| tf * k as f64 / (nodes - 1) as f64)
-            .collect(),
-        state: Vec::new(),
         control: vec![0.3; nodes * nu],
-        mid_state: Vec::new(),
-        n_state: nx,
-        n_control: nu,
+        ..Trajectory::uniform(tf, nodes, nx, nu)
     };
     let a0 = leg.activation_start();
     for k in 0..nodes {
@@ -274,16 +268,7 @@ pub fn resample(t: &Trajectory, nodes: usize) -> Trajectory {
     let (nx, nu) = (t.n_state, t.n_control);
     let tf = t.final_time();
     let n0 = t.time.len();
-    let mut out = Trajectory {
-        time: (0..nodes)
-            .map(|k| tf * k as f64 / (nodes - 1) as f64)
-            .collect(),
-        state: Vec::with_capacity(nodes * nx),
-        control: Vec::with_capacity(nodes * nu),
-        mid_state: Vec::new(),
-        n_state: nx,
-        n_control: nu,
-    };
+    let mut out = Trajectory::uniform(tf, nodes, nx, nu);
     for k in 0..nodes {
         let s = (k as f64 / (nodes - 1) as f64 * (n0 - 1) as f64).min((n0 - 1) as f64);
         let j = (s.floor() as usize).min(n0 - 2);

@@ -592,16 +592,7 @@ pub struct Press {
 fn guess(x0: &[f64], setup: &PressSetup, nodes: usize) -> Trajectory {
     let (nx, nu) = (x0.len(), x0.len() - 2);
     let tf = setup.duration;
-    let mut t = Trajectory {
-        time: (0..nodes)
-            .map(|k| tf * k as f64 / (nodes - 1) as f64)
-            .collect(),
-        state: Vec::with_capacity(nodes * nx),
-        control: Vec::with_capacity(nodes * nu),
-        mid_state: Vec::new(),
-        n_state: nx,
-        n_control: nu,
-    };
+    let mut t = Trajectory::uniform(tf, nodes, nx, nu);
     for k in 0..nodes {
         let (s, sd) = min_jerk(setup.travel, tf, t.time[k]);
         t.state.extend_from_slice(&[s, sd]);

@@ -176,10 +176,10 @@ fn advance(
     let tf = t.final_time();
     let steps = (tf / s.step).ceil().max(1.0) as usize;
     let h = tf / steps as f64;
-    let (pts, times) = samples(t);
+    let samples = t.samples();
     for k in 0..steps {
         activations_mean(
-            (&times, &pts, t.n_state),
+            &samples,
             driven,
             a0,
             k as f64 * h,
@@ -203,10 +203,10 @@ fn advance(
 }
 
 /// The mean over `[t0, t1]` of each driven muscle's activation, piecewise linear between the
-/// nodes and midpoints (`samples`, Simpson's rule: exact but where a step holds a kink), into
-/// `drive` by model index.
+/// nodes and midpoints ([`Trajectory::samples`]; Simpson's rule: exact but where a step holds
+/// a kink), into `drive` by model index.
 fn activations_mean(
-    (times, pts, nx): (&[f64], &[f64], usize),
+    samples: &[(f64, &[f64])],
     driven: &[usize],
     a0: usize,
     t0: f64,
@@ -214,32 +214,18 @@ fn activations_mean(
     drive: &mut [f64],
 ) {
     for (j, &m) in driven.iter().enumerate() {
-        let a = |time: f64| interpolate(times, pts, time, a0 + j, nx);
+        let a = |time: f64| interpolate(samples, time, a0 + j);
         drive[m] = (a(t0) + 4.0 * a(0.5 * (t0 + t1)) + a(t1)) / 6.0;
     }
 }
 
-/// Nodes and midpoints in time order: the states, row-major, and their times.
-fn samples(t: &Trajectory) -> (Vec<f64>, Vec<f64>) {
-    let n = t.time.len();
-    let h = t.final_time() / (n - 1) as f64;
-    let (mut x, mut times) = (Vec::new(), Vec::new());
-    for k in 0..n {
-        x.extend_from_slice(t.state_at(k));
-        times.push(t.time[k]);
-        if k + 1 < n && !t.mid_state.is_empty() {
-            x.extend_from_slice(&t.mid_state[k * t.n_state..(k + 1) * t.n_state]);
-            times.push(t.time[k] + 0.5 * h);
-        }
-    }
-    (x, times)
-}
-
-fn interpolate(times: &[f64], x: &[f64], time: f64, i: usize, nx: usize) -> f64 {
-    let j = times
-        .partition_point(|&s| s <= time)
-        .clamp(1, times.len() - 1)
+/// Component `i` of the state at `time`, linear between `samples`.
+fn interpolate(samples: &[(f64, &[f64])], time: f64, i: usize) -> f64 {
+    let j = samples
+        .partition_point(|&(s, _)| s <= time)
+        .clamp(1, samples.len() - 1)
         - 1;
-    let w = ((time - times[j]) / (times[j + 1] - times[j])).clamp(0.0, 1.0);
-    (1.0 - w) * x[j * nx + i] + w * x[(j + 1) * nx + i]
+    let ((t0, x0), (t1, x1)) = (samples[j], samples[j + 1]);
+    let w = ((time - t0) / (t1 - t0)).clamp(0.0, 1.0);
+    (1.0 - w) * x0[i] + w * x1[i]
 }

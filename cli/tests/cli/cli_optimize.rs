@@ -77,6 +77,16 @@ fn kick_refuses_bad_arguments() {
         (&["--posture", "90"], "--posture 90"),
         (&["--nodes", "2"], "--nodes 2"),
         (&["--smoothing", "50,-1"], "--smoothing 50,-1"),
+        (&["--repeat", "0"], "--repeat 0"),
+        (
+            &["--repeat", "2", "--fatigue-model", "5"],
+            "--fatigue-model",
+        ),
+        (
+            &["--repeat", "2", "--fatigue-clock", "0"],
+            "fatigue clock 0",
+        ),
+        (&["--repeat", "2", "--rest", "-1"], "rest -1"),
     ] {
         let mut a = vec!["optimize", "kick", "-o", d];
         a.extend_from_slice(args);
